@@ -1,0 +1,115 @@
+cmake_minimum_required(VERSION 3.25)
+project(mpca VERSION 0.1.0 LANGUAGES C CXX)
+
+# Build options, prefixed with the project name (meshoptimizer style).
+option(MPCA_BUILD_TOOLS "Build mpca-enc, mpca-dec, mpca-info and the corpus generator" ON)
+option(MPCA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MPCA_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(draco 1.5 REQUIRED CONFIG)
+find_package(zstd 1.5 REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+set(MPCA_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+
+# ---------------------------------------------------------------- decoder
+# Everything a game runtime links: container parsing, CRC, integer streams,
+# Draco connectivity decoding, dequantization and reconstruction. No Eigen
+# solvers, no tinygltf, no encoder code.
+add_library(mpca_decoder STATIC
+  format/crc32.cpp
+  format/container_reader.cpp
+  format/metadata.cpp
+  codec/dec_int_stream.cpp
+  codec/dec_topology.cpp
+  codec/dec_stream.cpp
+  codec/dec_reconstruct.cpp
+  codec/capi.cpp
+)
+target_include_directories(mpca_decoder PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(mpca_decoder PRIVATE zstd::libzstd_shared draco::draco)
+target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS})
+add_library(mpca::decoder ALIAS mpca_decoder)
+
+# ---------------------------------------------------------------- encoder
+add_library(mpca_encoder STATIC
+  format/container_writer.cpp
+  codec/animation.cpp
+  codec/metrics.cpp
+  codec/decode_animation.cpp
+  codec/enc_int_stream.cpp
+  codec/enc_topology.cpp
+  codec/enc_align.cpp
+  codec/enc_pca.cpp
+  codec/enc_stream.cpp
+  codec/enc_pca_codec.cpp
+)
+target_include_directories(mpca_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mpca_encoder PUBLIC mpca_decoder Eigen3::Eigen
+  PRIVATE zstd::libzstd_shared draco::draco)
+target_compile_options(mpca_encoder PRIVATE ${MPCA_WARNINGS})
+add_library(mpca::encoder ALIAS mpca_encoder)
+
+# ---------------------------------------------------------------- inputs/outputs
+# tinygltf is compiled into the project with a renamed namespace: Debian's
+# libdraco exports an older tinygltf under the original name (see
+# ../shared/NOTES-deps.md, pitfall 1).
+add_library(mpca_io STATIC
+  io/file_util.cpp
+  io/pc2.cpp
+  io/obj.cpp
+  io/obj_sequence.cpp
+  io/gltf_reader.cpp
+  io/tinygltf_impl.cpp
+  io/input.cpp
+  corpus/generator.cpp
+)
+set_source_files_properties(io/gltf_reader.cpp io/tinygltf_impl.cpp
+  PROPERTIES COMPILE_DEFINITIONS "tinygltf=mpca_tinygltf")
+target_include_directories(mpca_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# nlohmann_json and stb come before draco: with --as-needed, -lstb would
+# otherwise be dropped in favour of libdraco's private copy of stb.
+target_link_libraries(mpca_io PUBLIC nlohmann_json::nlohmann_json PkgConfig::STB
+  PRIVATE Eigen3::Eigen)
+target_compile_options(mpca_io PRIVATE ${MPCA_WARNINGS})
+
+if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
+  find_package(CLI11 2.1 REQUIRED CONFIG)
+  add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp)
+  target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(mpca_toolkit PUBLIC mpca_io mpca_encoder nlohmann_json::nlohmann_json)
+  foreach(tool enc dec info gen)
+    add_executable(mpca-${tool} tools/mpca_${tool}.cpp)
+    target_link_libraries(mpca-${tool} PRIVATE mpca_toolkit CLI11::CLI11)
+    target_compile_options(mpca-${tool} PRIVATE ${MPCA_WARNINGS})
+  endforeach()
+endif()
+
+if(MPCA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(MPCA_BUILD_BENCH)
+  find_package(benchmark 1.7 CONFIG)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ is not built")
+  endif()
+endif()

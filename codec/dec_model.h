@@ -1,0 +1,45 @@
+// The decoded, dequantized contents of an mpca file: what reconstruction
+// reads. Layouts: mean[3N] and each basis [3N] hold x y z per vertex;
+// coefficients[M][K]; alignment[M][12] is the row-major 3x4 map [L | t]
+// from aligned space to frame space.
+#pragma once
+#include <cstdint>
+
+#include "codec/dec_memory.h"
+#include "format/container_reader.h"
+
+namespace mpca::dec {
+
+struct Model {
+  uint16_t version_major = 0, version_minor = 0;
+  uint32_t vertex_count = 0, frame_count = 0, triangle_count = 0, component_count = 0;
+  float fps = 0;
+  uint8_t method = 0;
+  bool aligned = false;
+  uint8_t topology_coder = 0;
+
+  float* mean = nullptr;
+  float* bases = nullptr;
+  float* coefficients = nullptr;
+  float* alignment = nullptr;   // nullptr when !aligned
+  uint32_t* triangles = nullptr;
+};
+
+struct OpenOptions {
+  uint32_t max_vertices = 1u << 24;
+  uint32_t max_frames = 1u << 24;
+  bool verify_crc = true;  // false only in tests that exercise the payload parsers
+};
+
+// Parses and validates a whole file, filling `model` with arrays from
+// `memory`. On failure the arrays already allocated stay owned by `model`
+// and are released by FreeModel.
+mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& options,
+                      Memory& memory, Model* model);
+void FreeModel(Memory& memory, Model* model);
+
+// Frame `frame` into out + i * stride_floats (i < vertex_count, 3 floats
+// each). No allocation; the caller has checked `frame`.
+void ReconstructFrame(const Model& model, uint32_t frame, float* out, size_t stride_floats);
+
+}  // namespace mpca::dec

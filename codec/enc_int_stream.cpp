@@ -1,0 +1,95 @@
+#include "codec/enc_int_stream.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+#include <zstd.h>
+
+#include "format/format_shared.h"
+
+namespace mpca::enc {
+namespace {
+
+uint32_t Zigzag(int32_t v) { return (uint32_t(v) << 1) ^ uint32_t(v >> 31); }
+
+std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor) {
+  if (predictor == format::kPredictNone) return a.values;
+  std::vector<int32_t> r(a.values.size());
+  for (uint32_t run = 0; run < a.runs; ++run) {
+    int32_t previous = 0;
+    for (uint32_t i = 0; i < a.run_length; ++i) {
+      size_t k = size_t(run) * a.run_length + i;
+      r[k] = int32_t(uint32_t(a.values[k]) - uint32_t(previous));  // wraps as the decoder does
+      previous = a.values[k];
+    }
+  }
+  return r;
+}
+
+std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_out, int level) {
+  uint32_t max_z = 0;
+  for (int32_t v : residuals) max_z = std::max(max_z, Zigzag(v));
+  const uint8_t width = max_z == 0 ? 0 : max_z < 0x100 ? 1 : max_z < 0x10000 ? 2 : 4;
+  *width_out = width;
+  if (width == 0) return {};
+  const size_t n = residuals.size();
+  std::vector<uint8_t> planes(n * width);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t z = Zigzag(residuals[i]);
+    for (uint8_t b = 0; b < width; ++b) planes[b * n + i] = uint8_t(z >> (8 * b));
+  }
+  std::vector<uint8_t> packed(ZSTD_compressBound(planes.size()));
+  size_t size = ZSTD_compress(packed.data(), packed.size(), planes.data(), planes.size(), level);
+  if (ZSTD_isError(size)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(size));
+  packed.resize(size);
+  return packed;
+}
+
+double Entropy(const std::vector<int32_t>& residuals) {
+  std::unordered_map<int32_t, uint32_t> histogram;
+  histogram.reserve(1024);
+  for (int32_t v : residuals) ++histogram[v];
+  double bits = 0;
+  const double n = double(residuals.size());
+  for (const auto& [value, count] : histogram) bits -= count * std::log2(count / n);
+  return bits + 16.0 * histogram.size();  // a rough price for the symbol table
+}
+
+}  // namespace
+
+int32_t QuantizeValue(double value, double step) {
+  if (!(step > 0)) return 0;
+  double q = std::nearbyint(value / step);
+  if (q > 2147483647.0) return INT32_MAX;
+  if (q < -2147483647.0) return -INT32_MAX;
+  return int32_t(q);
+}
+
+void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level) {
+  if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
+    throw std::logic_error("quantized array shape mismatch");
+  out.U32(a.runs);
+  out.U32(a.run_length);
+  for (float s : a.steps) out.F32(s);
+  uint8_t best_predictor = 0, best_width = 0;
+  std::vector<uint8_t> best;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta}) {
+    uint8_t width = 0;
+    std::vector<uint8_t> packed = Pack(Residuals(a, predictor), &width, level);
+    if (predictor == format::kPredictNone || packed.size() < best.size()) {
+      best = std::move(packed);
+      best_predictor = predictor;
+      best_width = width;
+    }
+  }
+  out.U8(best_predictor);
+  out.U8(best_width);
+  out.U32(uint32_t(best.size()));
+  out.Bytes(best);
+}
+
+double EstimateBits(const QuantizedArray& a) {
+  return std::min(Entropy(Residuals(a, format::kPredictNone)), Entropy(Residuals(a, format::kPredictDelta)));
+}
+
+}  // namespace mpca::enc

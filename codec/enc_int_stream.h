@@ -1,0 +1,28 @@
+// Encoder side of quantized arrays (spec/mpca_format.md, "Quantized array").
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "format/byte_writer.h"
+
+namespace mpca::enc {
+
+struct QuantizedArray {
+  uint32_t runs = 0, run_length = 0;
+  std::vector<float> steps;   // one per run
+  std::vector<int32_t> values;  // runs * run_length, run-major
+};
+
+// Rounds value / step to the nearest integer, clamped to the int32 range
+// the stream can carry. A zero step quantizes everything to zero.
+int32_t QuantizeValue(double value, double step);
+
+// Appends the array; the predictor that compresses smaller is chosen.
+void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level);
+
+// Estimated bits of the array's values under its best predictor: the
+// zero-order entropy of the residuals, a fast stand-in for the zstd size
+// when the encoder compares candidate settings.
+double EstimateBits(const QuantizedArray& array);
+
+}  // namespace mpca::enc

@@ -1,0 +1,22 @@
+// PCA of a 3N x M data matrix through its M x M Gram matrix: cost
+// O(3N M^2 + M^3) and memory O(M^2), never a 3N x 3N covariance.
+#pragma once
+#include <Eigen/Core>
+
+namespace mpca::enc {
+
+struct GramPca {
+  Eigen::VectorXd energy;   // eigenvalues of Y^T Y (squared singular values), descending
+  Eigen::MatrixXd time;     // matching unit eigenvectors, M x M, one per column
+  int rank = 0;             // components with non-negligible energy
+
+  // Squared Frobenius norm left after keeping k components.
+  double Residual(int k) const;
+};
+
+GramPca ComputeGramPca(const Eigen::MatrixXd& y);
+
+// The first k spatial bases U_k = Y V_k diag(1/sigma), 3N x k, unit columns.
+Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k);
+
+}  // namespace mpca::enc

@@ -1,0 +1,56 @@
+#include "codec/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mpca {
+
+double KgDenominator(const Animation& a) {
+  double total = 0;
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    const float* p = a.Frame(f);
+    double c[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < a.vertex_count; ++i)
+      for (int k = 0; k < 3; ++k) c[k] += p[3 * i + uint32_t(k)];
+    for (double& v : c) v /= a.vertex_count;
+    for (uint32_t i = 0; i < a.vertex_count; ++i)
+      for (int k = 0; k < 3; ++k) {
+        double d = p[3 * i + uint32_t(k)] - c[k];
+        total += d * d;
+      }
+  }
+  return total;
+}
+
+ErrorReport MeasureError(const Animation& a, const float* decoded) {
+  ErrorReport r;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  double sum = 0, max2 = 0;
+  const size_t points = size_t(a.vertex_count) * a.frame_count;
+  for (size_t v = 0; v < points; ++v) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      double x = a.positions[3 * v + size_t(k)];
+      lo[k] = std::min(lo[k], x);
+      hi[k] = std::max(hi[k], x);
+      double d = x - decoded[3 * v + size_t(k)];
+      d2 += d * d;
+    }
+    sum += d2;
+    max2 = std::max(max2, d2);
+  }
+  r.bbox_diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                              (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  r.max_error = std::sqrt(max2);
+  r.max_error_ratio = r.bbox_diagonal > 0 ? r.max_error / r.bbox_diagonal : (r.max_error > 0 ? INFINITY : 0);
+  r.rms_error = points ? std::sqrt(sum / double(points)) : 0;
+  const double denominator = KgDenominator(a);
+  r.kg_percent = denominator > 0 ? 100.0 * std::sqrt(sum / denominator) : (sum > 0 ? INFINITY : 0);
+  return r;
+}
+
+double Bpvf(size_t bytes, uint32_t n, uint32_t m) {
+  return n && m ? 8.0 * double(bytes) / (double(n) * double(m)) : 0;
+}
+
+}  // namespace mpca

@@ -1,0 +1,53 @@
+// Constants shared by the mpca writer and reader. These values are part of
+// the bitstream (spec/mpca_format.md): do not change them, only add new ones.
+#pragma once
+#include <cstdint>
+
+namespace mpca::format {
+
+// File signature: non-ASCII first byte, CR LF and ^Z catch text-mode and
+// 7-bit transfer damage (the PNG idea).
+inline constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
+inline constexpr uint16_t kVersionMajor = 1;  // incompatible changes
+inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
+inline constexpr size_t kFileHeaderSize = 12;  // magic + major + minor
+
+// Chunk framing: type[4] length:u32 flags:u8 payload[length] crc32:u32
+inline constexpr size_t kChunkHeaderSize = 9;
+inline constexpr size_t kChunkTrailerSize = 4;
+inline constexpr uint8_t kChunkFlagCritical = 0x01;  // unknown => reject
+
+constexpr uint32_t FourCC(char a, char b, char c, char d) {
+  return uint32_t(uint8_t(a)) | uint32_t(uint8_t(b)) << 8 |
+         uint32_t(uint8_t(c)) << 16 | uint32_t(uint8_t(d)) << 24;
+}
+inline constexpr uint32_t kChunkHeader = FourCC('H', 'E', 'A', 'D');
+inline constexpr uint32_t kChunkTopology = FourCC('T', 'O', 'P', 'O');
+inline constexpr uint32_t kChunkAlignment = FourCC('A', 'L', 'G', 'N');
+inline constexpr uint32_t kChunkMean = FourCC('M', 'E', 'A', 'N');
+inline constexpr uint32_t kChunkBases = FourCC('B', 'A', 'S', 'E');
+inline constexpr uint32_t kChunkCoefficients = FourCC('C', 'O', 'E', 'F');
+inline constexpr uint32_t kChunkMetadata = FourCC('M', 'E', 'T', 'A');
+inline constexpr uint32_t kChunkEnd = FourCC('M', 'E', 'N', 'D');
+
+// HEAD payload (v1.0 writes exactly kHeaderPayloadSize bytes).
+inline constexpr size_t kHeaderPayloadSize = 24;
+inline constexpr uint8_t kMethodPca = 0;           // single-pass PCA
+inline constexpr uint8_t kHeaderFlagAligned = 0x01;  // ALGN chunk present
+
+// TOPO coders.
+inline constexpr uint8_t kTopologyNone = 0;             // no triangles
+inline constexpr uint8_t kTopologyDracoSequential = 1;  // keeps vertex order
+inline constexpr uint8_t kTopologyDracoEdgebreaker = 2; // ids in the POSITION attribute
+
+// Integer stream predictors.
+inline constexpr uint8_t kPredictNone = 0;
+inline constexpr uint8_t kPredictDelta = 1;  // difference from the previous element of the run
+
+// Integer stream element widths (bytes per zigzag value; 0 = all zero).
+inline constexpr uint8_t kMaxStreamWidth = 4;
+
+// Alignment entries per frame: a 3x4 row-major affine map [L | t].
+inline constexpr int kAlignEntries = 12;
+
+}  // namespace mpca::format

@@ -1,0 +1,117 @@
+/* mpca decoder C API. Compiles as C99 and as C++.
+ *
+ * Contract, for every function below:
+ *   - no exceptions cross this boundary and no global state is kept;
+ *   - every input buffer may come from an untrusted source: malformed input
+ *     yields a status code, never a crash or an out-of-bounds access;
+ *   - an open decoder is read-only: several threads may decode different
+ *     (or the same) frames from one decoder at the same time, each into its
+ *     own output buffer.
+ */
+#ifndef MPCA_MPCA_H_
+#define MPCA_MPCA_H_
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define MPCA_API
+#else
+#define MPCA_API __attribute__((visibility("default")))
+#endif
+
+/* Status codes. Values are stable across releases; new codes are only added.
+ * 0 is success; the others are grouped by kind. */
+typedef enum mpca_status {
+  MPCA_OK = 0,
+  /* caller errors */
+  MPCA_ERROR_INVALID_ARGUMENT = 1,
+  MPCA_ERROR_OUT_OF_RANGE = 2,      /* frame index or time outside the sequence */
+  MPCA_ERROR_BUFFER_TOO_SMALL = 3,
+  /* container errors */
+  MPCA_ERROR_NOT_MPCA = 10,         /* signature missing */
+  MPCA_ERROR_UNSUPPORTED_VERSION = 11, /* newer major version */
+  MPCA_ERROR_TRUNCATED = 12,        /* data ends inside a structure */
+  MPCA_ERROR_CRC_MISMATCH = 13,
+  MPCA_ERROR_UNKNOWN_CRITICAL_CHUNK = 14,
+  MPCA_ERROR_MALFORMED = 15,        /* a field holds an impossible value */
+  MPCA_ERROR_MISSING_CHUNK = 16,
+  MPCA_ERROR_DUPLICATE_CHUNK = 17,
+  MPCA_ERROR_TRAILING_DATA = 18,
+  /* payload errors */
+  MPCA_ERROR_ENTROPY = 20,          /* a zstd stream did not decode as declared */
+  MPCA_ERROR_TOPOLOGY = 21,         /* the Draco connectivity did not decode or disagrees */
+  /* resource errors */
+  MPCA_ERROR_LIMIT_EXCEEDED = 30,   /* a count is over the caller's limits */
+  MPCA_ERROR_OUT_OF_MEMORY = 31
+} mpca_status;
+
+/* A short English name for a status ("crc mismatch"); never NULL. */
+MPCA_API const char* mpca_status_string(mpca_status status);
+
+/* Allocator hook: every allocation the decoder makes itself goes through it
+ * (Draco's connectivity decoder, run once inside mpca_decoder_open, uses the
+ * C++ heap). alloc returns NULL on failure. */
+typedef struct mpca_allocator {
+  void* opaque;
+  void* (*alloc)(void* opaque, size_t size);
+  void (*free)(void* opaque, void* address);
+} mpca_allocator;
+
+/* Limits that the caller can tighten. Zero in a field means the default,
+ * which is also the ceiling (spec/mpca_format.md, "Decoder limits"). */
+typedef struct mpca_limits {
+  uint32_t max_vertices;    /* default 16 777 216 */
+  uint32_t max_frames;      /* default 16 777 216 */
+  uint64_t max_memory;      /* bytes of decoded tables, default 2 GiB */
+} mpca_limits;
+
+typedef struct mpca_decoder mpca_decoder;
+
+typedef struct mpca_info {
+  uint32_t vertex_count;
+  uint32_t triangle_count;
+  uint32_t frame_count;
+  uint32_t component_count; /* K, PCA bases */
+  uint32_t part_count;      /* 1 for single-pass PCA */
+  float frames_per_second;
+  uint16_t version_major;
+  uint16_t version_minor;
+  uint8_t method;           /* 0 = single-pass PCA */
+  uint8_t aligned;          /* 1 when frames carry an affine alignment */
+} mpca_info;
+
+/* Parses and validates a whole file held in memory. The caller keeps
+ * ownership of `data`; the decoder does not reference it after returning.
+ * `allocator` and `limits` may be NULL. On success *out is a decoder that
+ * must be released with mpca_decoder_destroy; on failure *out is NULL. */
+MPCA_API mpca_status mpca_decoder_create(const void* data, size_t size,
+                                         const mpca_allocator* allocator,
+                                         const mpca_limits* limits,
+                                         mpca_decoder** out);
+MPCA_API void mpca_decoder_destroy(mpca_decoder* decoder);
+
+MPCA_API mpca_status mpca_decoder_info(const mpca_decoder* decoder, mpca_info* out);
+
+/* Copies 3 * triangle_count vertex indices (counter-clockwise, as encoded)
+ * into `indices`, which holds `capacity` uint32 values. */
+MPCA_API mpca_status mpca_decoder_triangles(const mpca_decoder* decoder,
+                                            uint32_t* indices, size_t capacity);
+
+/* Reconstructs frame `frame` (0-based) without decoding any other frame:
+ * vertex i's x, y, z floats go to (char*)positions + i * stride_bytes.
+ * stride_bytes >= 12 and a multiple of 4; the buffer spans
+ * (vertex_count - 1) * stride_bytes + 12 bytes, `buffer_bytes` says how many
+ * it has. Allocates nothing. Cost O(vertex_count * component_count). */
+MPCA_API mpca_status mpca_decoder_decode_frame(const mpca_decoder* decoder,
+                                               uint32_t frame, float* positions,
+                                               size_t stride_bytes, size_t buffer_bytes);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* MPCA_MPCA_H_ */

@@ -1,0 +1,25 @@
+// glTF 2.0 (.gltf / .glb) animation evaluated into world-space vertex
+// positions: node hierarchy, TRS channels (LINEAR, STEP, CUBICSPLINE),
+// quaternion slerp, skins with inverse bind matrices, morph-target weights.
+//
+// Conventions (those of ../shared/corpus/README.md and its three.js bakes):
+// frame k is at t = min(k / fps, duration) for k = 0 .. round(duration * fps);
+// vertices are those of every triangle primitive of every mesh in the
+// default scene, in depth-first pre-order of the nodes, primitives in order,
+// each primitive's vertices in accessor order; skinned meshes ignore their
+// own node transform, as the glTF specification says.
+#pragma once
+#include <string>
+
+#include "codec/animation.h"
+
+namespace mpca::io {
+
+struct GltfOptions {
+  double fps = 30.0;
+  std::string clip = "0";  // a clip's name, or its index
+};
+
+Animation ReadGltf(const std::string& path, const GltfOptions& options);
+
+}  // namespace mpca::io

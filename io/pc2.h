@@ -1,0 +1,16 @@
+// PC2 point caches (Blender / 3ds Max): a 32-byte header, then float32 xyz
+// per point per sample, little-endian.
+#pragma once
+#include <string>
+
+#include "codec/animation.h"
+
+namespace mpca::io {
+
+// Reads positions only; the caller supplies topology. The header's counts
+// must agree with the file size exactly, so a lying header allocates nothing.
+Animation ReadPc2(const std::string& path);
+void WritePc2(const std::string& path, const Animation& animation, uint32_t first_frame,
+              uint32_t frame_count);
+
+}  // namespace mpca::io

@@ -1,0 +1,103 @@
+// mpca-dec: decode an .mpca file into a PC2 point cache or OBJ frames.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "io/file_util.h"
+#include "io/obj.h"
+#include "io/obj_sequence.h"
+#include "io/pc2.h"
+#include "mpca/mpca.h"
+#include "tools/tool_common.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FrameRange {
+  uint32_t first = 0, end = 0;  // [first, end)
+};
+
+// "A:B" is frames A to B-1; either side may be left out; "A" alone is one frame.
+FrameRange ParseRange(const std::string& text, uint32_t frames) {
+  FrameRange r{0, frames};
+  if (text.empty()) return r;
+  auto number = [&](const std::string& s, uint32_t fallback) -> uint32_t {
+    if (s.empty()) return fallback;
+    size_t used = 0;
+    unsigned long v = 0;
+    try { v = std::stoul(s, &used); } catch (...) { used = 0; }
+    if (used != s.size() || s[0] == '-') throw mpca::Error("--frames " + text + ": not A:B with whole numbers");
+    return uint32_t(std::min<unsigned long>(v, frames + 1ul));
+  };
+  size_t colon = text.find(':');
+  if (colon == std::string::npos) {
+    r.first = number(text, 0);
+    r.end = r.first + 1;
+  } else {
+    r.first = number(text.substr(0, colon), 0);
+    r.end = number(text.substr(colon + 1), frames);
+  }
+  if (r.first >= r.end || r.end > frames)
+    throw mpca::Error("--frames " + text + ": outside the file's " + std::to_string(frames) + " frames");
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace mpca;
+  CLI::App app{"mpca-dec: decode an .mpca file to a PC2 point cache (with its .obj topology) or to OBJ frames."};
+  std::string input, output, frames_text;
+  bool force = false;
+  app.add_option("input", input, "input .mpca file")->required();
+  app.add_option("-o,--output", output,
+                 "OUT.pc2 (writes OUT.obj beside it), a directory for NNNN.obj frames, or a pattern like frames/%04d.obj")
+      ->required();
+  app.add_option("--frames", frames_text, "decode only frames A:B (A inclusive, B exclusive; either may be omitted)");
+  app.add_flag("-f,--force", force, "overwrite existing output files");
+  CLI11_PARSE(app, argc, argv);
+
+  return tools::RunTool("mpca-dec", [&] {
+    std::vector<uint8_t> bytes = io::ReadFileBytes(input);
+    mpca_decoder* raw = nullptr;
+    mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &raw);
+    if (s != MPCA_OK) throw Error(input + ": " + mpca_status_string(s));
+    std::unique_ptr<mpca_decoder, void (*)(mpca_decoder*)> decoder(raw, mpca_decoder_destroy);
+    mpca_info info;
+    mpca_decoder_info(decoder.get(), &info);
+    FrameRange range = ParseRange(frames_text, info.frame_count);
+
+    // Decoded frames [first, end) placed at their own indices, so writers
+    // keep frame numbers.
+    Animation a;
+    a.vertex_count = info.vertex_count;
+    a.frame_count = range.end;
+    a.fps = info.frames_per_second;
+    a.triangles.resize(size_t(info.triangle_count) * 3);
+    mpca_decoder_triangles(decoder.get(), a.triangles.data(), a.triangles.size());
+    a.positions.resize(size_t(a.vertex_count) * 3 * range.end);
+    for (uint32_t f = range.first; f < range.end; ++f) {
+      s = mpca_decoder_decode_frame(decoder.get(), f, a.Frame(f), 12, size_t(a.vertex_count) * 12);
+      if (s != MPCA_OK) throw Error(input + ": frame " + std::to_string(f) + ": " + mpca_status_string(s));
+    }
+
+    std::string ext = fs::path(output).extension().string();
+    for (auto& c : ext) c = char(::tolower(c));
+    if (ext == ".pc2") {
+      const std::string topology = fs::path(output).replace_extension(".obj").string();
+      tools::CheckOutputPath(output, input, force);
+      tools::CheckOutputPath(topology, input, force);
+      io::WritePc2(output, a, range.first, range.end - range.first);
+      io::WriteObjFrame(topology, a, range.first);
+    } else if (io::IsFramePattern(output) || ext.empty()) {
+      if (!io::IsFramePattern(output) && fs::exists(output) && !fs::is_directory(output))
+        throw Error(output + ": exists and is not a directory");
+      io::WriteObjSequence(output, a, range.first, range.end - range.first);
+    } else {
+      throw Error(output + ": unknown output type (expected .pc2, a directory, or a %d pattern)");
+    }
+    return 0;
+  });
+}

@@ -1,0 +1,86 @@
+// mpca-enc: encode an animated mesh into an .mpca file.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "codec/encoder.h"
+#include "corpus/generator.h"
+#include "io/file_util.h"
+#include "io/input.h"
+#include "tools/report.h"
+#include "tools/tool_common.h"
+
+int main(int argc, char** argv) {
+  using namespace mpca;
+  CLI::App app{
+      "mpca-enc: compress an animated mesh with fixed connectivity (PC2 + OBJ, OBJ sequence, glTF).\n"
+      "Prints size, ratio, bits per vertex per frame and the KG error measured on its own output."};
+  std::string input, output, topology, clip = "0";
+  double target = 0.5, fps = 30.0;
+  int bases = 0, level = 19;
+  bool no_align = false, json = false, quiet = false, verbose = false, force = false, demo = false;
+  app.add_option("input", input, "input: .pc2, .gltf/.glb, .obj, a directory of .obj frames, or a pattern like frames/%04d.obj");
+  app.add_option("-o,--output", output, "output .mpca file");
+  auto* target_opt = app.add_option("--target-error", target, "target KG error in percent (default 0.5)")->check(CLI::Range(1e-6, 99.0));
+  app.add_option("--bases", bases, "use exactly K PCA bases instead of choosing K for the target")->check(CLI::Range(1, 65535));
+  app.add_option("--fps", fps, "frame rate: stored for PC2/OBJ input, sampling rate for glTF (default 30)")->check(CLI::Range(1e-3, 10000.0));
+  app.add_option("--clip", clip, "glTF animation clip, by name or index (default 0)");
+  app.add_option("--topology", topology, "OBJ with the faces of a PC2 input (default: the .obj beside it)");
+  app.add_flag("--no-align", no_align, "no per-frame affine alignment");
+  app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 19)")->check(CLI::Range(1, 22));
+  app.add_flag("--json", json, "print the summary as one JSON object");
+  app.add_flag("-q,--quiet", quiet, "print nothing on success");
+  app.add_flag("-v,--verbose", verbose, "show progress even when stderr is not a terminal");
+  app.add_flag("-f,--force", force, "overwrite an existing output file");
+  app.add_flag("--demo", demo, "encode the built-in generated animation (no input needed)");
+  (void)target_opt;
+  CLI11_PARSE(app, argc, argv);
+
+  return tools::RunTool("mpca-enc", [&] {
+    if (demo && input.empty()) {
+      input = "generated:creature";
+      if (output.empty()) output = "demo.mpca";
+    }
+    if (input.empty()) throw Error("no input given (see --help)");
+    tools::CheckOutputPath(output, input, force || demo);
+    tools::Progress progress("mpca-enc", !quiet && (verbose || tools::StderrIsTerminal()));
+    const auto start = std::chrono::steady_clock::now();
+    progress("reading " + input);
+    Animation animation;
+    if (demo && input == "generated:creature") {
+      corpus::CreatureOptions g;
+      g.rings = 48; g.sides = 16; g.frames = 120;
+      animation = corpus::GenerateCreature(g);
+    } else {
+      io::InputOptions in;
+      in.topology = topology;
+      in.fps = fps;
+      in.clip = clip;
+      animation = io::ReadAnimation(input, in);
+    }
+    EncodeOptions options;
+    options.target_error = target;
+    options.bases = bases;
+    options.align = !no_align;
+    options.zstd_level = level;
+    options.source_name = std::filesystem::path(input).filename().string();
+    if (progress.enabled()) options.progress = [&](const std::string& s) { progress(s); };
+    tools::EncodeSummary summary;
+    summary.input = input;
+    summary.output = output;
+    summary.vertices = animation.vertex_count;
+    summary.frames = animation.frame_count;
+    summary.triangles = uint32_t(animation.triangle_count());
+    summary.target_error = target;
+    summary.result = Encode(animation, options);
+    io::WriteFileAtomically(output, summary.result.bytes);
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (json) std::printf("%s\n", tools::ToJson(summary).dump().c_str());
+    else if (!quiet) std::printf("%s", tools::ToText(summary).c_str());
+    if (!summary.result.target_met && !quiet)
+      std::fprintf(stderr, "mpca-enc: warning: KG error %.4f %% is above the target %g %%%s\n",
+                   summary.result.error.kg_percent, target, bases ? " (raise --bases)" : "");
+    return 0;
+  });
+}
