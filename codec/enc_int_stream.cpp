@@ -46,13 +46,22 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
 }
 
 double Entropy(const std::vector<int32_t>& residuals) {
-  std::unordered_map<int32_t, uint32_t> histogram;
-  histogram.reserve(1024);
-  for (int32_t v : residuals) ++histogram[v];
+  // Small residuals (nearly all of them) in a flat table; the rare large
+  // ones in a map.
+  constexpr int32_t kFlat = 1 << 15;
+  std::vector<uint32_t> flat(2 * kFlat, 0);
+  std::unordered_map<int32_t, uint32_t> rare;
+  for (int32_t v : residuals) {
+    if (v > -kFlat && v < kFlat) ++flat[size_t(v + kFlat)];
+    else ++rare[v];
+  }
   double bits = 0;
+  size_t symbols = rare.size();
   const double n = double(residuals.size());
-  for (const auto& [value, count] : histogram) bits -= count * std::log2(count / n);
-  return bits + 16.0 * histogram.size();  // a rough price for the symbol table
+  for (uint32_t count : flat)
+    if (count) { bits -= count * std::log2(count / n); ++symbols; }
+  for (const auto& [value, count] : rare) bits -= count * std::log2(count / n);
+  return bits + 16.0 * double(symbols);  // a rough price for the symbol table
 }
 
 }  // namespace

@@ -155,7 +155,8 @@ int ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& pca, double b
   if (hi == lo || lo == 0) return lo;
   // Sample up to 8 K in [lo, hi] and keep the cheapest by estimated bits.
   Eigen::MatrixXd u = enc::SpatialBases(y, pca, hi);
-  Eigen::MatrixXd coeff = (u.transpose() * y);
+  // Coefficients of the exact PCA: sigma_j v_j, no product with Y needed.
+  Eigen::MatrixXd coeff = (pca.time.leftCols(hi) * pca.energy.head(hi).cwiseSqrt().asDiagonal()).transpose();
   int best_k = lo;
   double best_bits = INFINITY;
   const int samples = std::min(8, hi - lo + 1);
@@ -195,6 +196,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   enc::GramPca pca = enc::ComputeGramPca(p.y);
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / p.amplification;
+  if (!o.bases) say("choosing K among " + std::to_string(pca.rank) + " components");
   int k = o.bases ? std::min(o.bases, pca.rank) : ChooseComponents(p.y, pca, pca_budget, n, m);
   double delta = StepFor(pca_budget, pca.Residual(k), k, n, m);
   if (k > 0 && delta == 0) delta = StepFor(pca_budget + pca.Residual(k), pca.Residual(k), k, n, m);
@@ -229,7 +231,10 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     contents.bases = QuantizeBases(u, pca, k, delta, &uq);
     // Closed loop: coefficients are fitted to the quantized bases, which
     // absorbs most of the bases' quantization error.
-    Eigen::MatrixXd coeff = k ? Eigen::MatrixXd(uq.colPivHouseholderQr().solve(p.y)) : Eigen::MatrixXd(0, m);
+    // Normal equations: the quantized bases stay nearly orthonormal, so the
+    // K x K system is well conditioned and far cheaper than a QR of 3N x K.
+    Eigen::MatrixXd coeff = k ? Eigen::MatrixXd((uq.transpose() * uq).ldlt().solve(uq.transpose() * p.y))
+                              : Eigen::MatrixXd(0, m);
     contents.coefficients = QuantizeCoefficients(coeff, delta);
     last = EncodeResult();
     last.bytes = enc::WriteStream(contents);

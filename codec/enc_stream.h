@@ -18,7 +18,7 @@ struct StreamContents {
   QuantizedArray bases;           // 3 runs per component of vertex_count
   QuantizedArray coefficients;    // one run per component of frame_count
   std::vector<std::pair<std::string, std::string>> metadata;
-  int zstd_level = 19;
+  int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

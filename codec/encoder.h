@@ -17,7 +17,7 @@ struct EncodeOptions {
   double target_error = 0.5;
   int bases = 0;            // 0 = choose K for the least rate at the target
   bool align = true;        // per-frame affine alignment to the first frame
-  int zstd_level = 19;
+  int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
   std::string source_name;  // written to metadata (a base name, not a path)
   std::function<void(const std::string&)> progress;  // stage messages, may be empty
 };

@@ -1,1 +1,22 @@
+find_package(GTest 1.12 REQUIRED CONFIG)
+include(GoogleTest)
 
+# Tests read the shared corpus in place and skip with a message without it.
+get_filename_component(MPCA_SHARED_CORPUS "${PROJECT_SOURCE_DIR}/../shared/corpus" ABSOLUTE)
+
+function(mpca_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE mpca_toolkit GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}"
+    MPCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MPCA_TOOLS_DIR="$<TARGET_FILE_DIR:mpca-enc>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+mpca_test(format_test format_test.cpp test_support.cpp)
+mpca_test(codec_test codec_test.cpp test_support.cpp)
+mpca_test(io_test io_test.cpp test_support.cpp)
+mpca_test(corpus_test corpus_test.cpp test_support.cpp)
+mpca_test(tools_test tools_test.cpp test_support.cpp)
+add_dependencies(tools_test mpca-enc mpca-dec mpca-info mpca-gen)

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
       "Prints size, ratio, bits per vertex per frame and the KG error measured on its own output."};
   std::string input, output, topology, clip = "0";
   double target = 0.5, fps = 30.0;
-  int bases = 0, level = 19;
+  int bases = 0, level = 16;
   bool no_align = false, json = false, quiet = false, verbose = false, force = false, demo = false;
   app.add_option("input", input, "input: .pc2, .gltf/.glb, .obj, a directory of .obj frames, or a pattern like frames/%04d.obj");
   app.add_option("-o,--output", output, "output .mpca file");
@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--clip", clip, "glTF animation clip, by name or index (default 0)");
   app.add_option("--topology", topology, "OBJ with the faces of a PC2 input (default: the .obj beside it)");
   app.add_flag("--no-align", no_align, "no per-frame affine alignment");
-  app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 19)")->check(CLI::Range(1, 22));
+  app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   app.add_flag("-v,--verbose", verbose, "show progress even when stderr is not a terminal");

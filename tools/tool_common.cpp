@@ -34,7 +34,9 @@ bool StderrIsTerminal() { return isatty(fileno(stderr)) != 0; }
 Progress::Progress(const char* tool, bool enabled) : tool_(tool), enabled_(enabled) {}
 
 void Progress::operator()(const std::string& stage) const {
-  if (enabled_) std::fprintf(stderr, "%s: %s...\n", tool_, stage.c_str());
+  if (!enabled_) return;
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::fprintf(stderr, "%s: [%6.2f s] %s...\n", tool_, t, stage.c_str());
 }
 
 }  // namespace mpca::tools

@@ -1,6 +1,7 @@
 // What every mpca tool shares: one-line errors and exit codes, progress
 // on stderr, output-path safety checks.
 #pragma once
+#include <chrono>
 #include <functional>
 #include <string>
 
@@ -24,6 +25,7 @@ class Progress {
  private:
   const char* tool_;
   bool enabled_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 bool StderrIsTerminal();

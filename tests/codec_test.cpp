@@ -1,0 +1,180 @@
+// Encoder and decoder behaviour a user relies on: the error target holds
+// after quantization, vertex order and triangles survive, frames decode
+// independently.
+#include <Eigen/SVD>
+#include <cmath>
+#include <memory>
+
+#include "codec/decode_animation.h"
+#include "codec/enc_pca.h"
+#include "codec/enc_topology.h"
+#include "codec/encoder.h"
+#include "corpus/generator.h"
+#include "mpca/mpca.h"
+#include "tests/test_support.h"
+
+using namespace mpca;
+
+namespace {
+Animation Creature(uint32_t frames = 40) {
+  corpus::CreatureOptions o;
+  o.rings = 16;
+  o.sides = 10;
+  o.frames = frames;
+  return corpus::GenerateCreature(o);
+}
+}  // namespace
+
+class TargetSweep : public ::testing::TestWithParam<double> {};
+
+TEST_P(TargetSweep, MeasuredErrorMeetsTheTarget) {
+  Animation a = Creature();
+  EncodeOptions o;
+  o.target_error = GetParam();
+  EncodeResult r = Encode(a, o);
+  ASSERT_TRUE(r.target_met);
+  Animation d = DecodeAnimation(r.bytes, "t");
+  ErrorReport e = MeasureError(a, d.positions.data());
+  EXPECT_LE(e.kg_percent, o.target_error);
+  EXPECT_DOUBLE_EQ(e.kg_percent, r.error.kg_percent);  // the report is the decoded truth
+  // The budget is used, not squandered: within a factor of the target.
+  EXPECT_GT(e.kg_percent, 0.3 * o.target_error);
+}
+INSTANTIATE_TEST_SUITE_P(Targets, TargetSweep, ::testing::Values(2.0, 0.5, 0.1, 0.02));
+
+TEST(Codec, SmallerTargetsCostMoreBytes) {
+  Animation a = Creature();
+  size_t previous = 0;
+  for (double t : {2.0, 0.5, 0.1}) {
+    EncodeOptions o;
+    o.target_error = t;
+    size_t bytes = Encode(a, o).bytes.size();
+    EXPECT_GT(bytes, previous) << t;
+    previous = bytes;
+  }
+}
+
+TEST(Codec, VertexOrderAndTrianglesAreKept) {
+  Animation a = Creature();
+  EncodeResult r = Encode(a, {});
+  Animation d = DecodeAnimation(r.bytes, "t");
+  ASSERT_EQ(d.vertex_count, a.vertex_count);
+  EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));
+  // Order: every decoded vertex is nearest to the input vertex of the same
+  // index (a permutation would put it next to another one).
+  const ErrorReport e = MeasureError(a, d.positions.data());
+  for (uint32_t f = 0; f < a.frame_count; f += 7)
+    for (uint32_t i = 0; i < a.vertex_count; ++i) {
+      const float* p = d.Frame(f) + 3 * i;
+      const float* q = a.Frame(f) + 3 * i;
+      double dist = std::hypot(p[0] - q[0], std::hypot(p[1] - q[1], p[2] - q[2]));
+      ASSERT_LE(dist, e.max_error + 1e-6);
+    }
+  // The unused last vertex of the generator is kept too.
+  EXPECT_LT(MeasureError(a, d.positions.data()).max_error_ratio, 0.05);
+}
+
+TEST(Codec, ShuffledVertexOrderIsKept) {
+  // Edgebreaker reorders vertices: a shuffled input must still come back in
+  // its own order.
+  Animation a = Creature(10);
+  std::vector<uint32_t> perm(a.vertex_count);
+  for (uint32_t i = 0; i < a.vertex_count; ++i) perm[i] = (i * 7919u) % a.vertex_count;
+  Animation s = a;
+  for (uint32_t f = 0; f < a.frame_count; ++f)
+    for (uint32_t i = 0; i < a.vertex_count; ++i)
+      for (int c = 0; c < 3; ++c) s.Frame(f)[3 * perm[i] + uint32_t(c)] = a.Frame(f)[3 * i + uint32_t(c)];
+  for (auto& v : s.triangles) v = perm[v];
+  EncodeResult r = Encode(s, {});
+  Animation d = DecodeAnimation(r.bytes, "t");
+  EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(s.triangles));
+  EXPECT_LE(MeasureError(s, d.positions.data()).kg_percent, 0.5);
+}
+
+TEST(Codec, RandomAccessFrameEqualsSequentialDecode) {
+  Animation a = Creature();
+  EncodeResult r = Encode(a, {});
+  Animation all = DecodeAnimation(r.bytes, "t");
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(r.bytes.data(), r.bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  std::unique_ptr<mpca_decoder, void (*)(mpca_decoder*)> guard(d, mpca_decoder_destroy);
+  // Strided output, frames out of order.
+  std::vector<float> buffer(size_t(a.vertex_count) * 5, -1.0f);
+  for (uint32_t f : {a.frame_count - 1, 0u, 17u, 3u}) {
+    ASSERT_EQ(mpca_decoder_decode_frame(d, f, buffer.data(), 20, buffer.size() * 4), MPCA_OK);
+    for (uint32_t i = 0; i < a.vertex_count; ++i) {
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(buffer[5 * i + uint32_t(c)], all.Frame(f)[3 * i + uint32_t(c)]);
+      ASSERT_EQ(buffer[5 * i + 3], -1.0f);  // the stride gap is untouched
+    }
+  }
+  EXPECT_EQ(mpca_decoder_decode_frame(d, a.frame_count, buffer.data(), 12, buffer.size() * 4), MPCA_ERROR_OUT_OF_RANGE);
+  EXPECT_EQ(mpca_decoder_decode_frame(d, 0, buffer.data(), 12, 8), MPCA_ERROR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(mpca_decoder_decode_frame(d, 0, buffer.data(), 10, buffer.size() * 4), MPCA_ERROR_INVALID_ARGUMENT);
+}
+
+TEST(Codec, FixedBasisCountIsHonoured) {
+  Animation a = Creature();
+  EncodeOptions o;
+  o.bases = 3;
+  EncodeResult r = Encode(a, o);
+  EXPECT_EQ(r.components, 3u);
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(r.bytes.data(), r.bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  EXPECT_EQ(info.component_count, 3u);
+  mpca_decoder_destroy(d);
+}
+
+TEST(Codec, AlignmentCanBeTurnedOff) {
+  Animation a = Creature();
+  EncodeOptions o;
+  o.align = false;
+  EncodeResult r = Encode(a, o);
+  EXPECT_FALSE(r.aligned);
+  EXPECT_TRUE(r.target_met);
+}
+
+TEST(Codec, EdgeCasesEncode) {
+  Animation a = Creature(1);  // one frame
+  EncodeResult one = Encode(a, {});
+  EXPECT_TRUE(one.target_met);
+  EXPECT_EQ(DecodeAnimation(one.bytes, "t").frame_count, 1u);
+
+  Animation still = Creature(5);  // every frame identical
+  for (uint32_t f = 1; f < still.frame_count; ++f)
+    std::copy(still.Frame(0), still.Frame(0) + 3 * still.vertex_count, still.Frame(f));
+  EncodeResult s = Encode(still, {});
+  EXPECT_TRUE(s.target_met);
+  EXPECT_EQ(s.components, 0u);
+
+  Animation cloud = Creature(5);  // no faces at all
+  cloud.triangles.clear();
+  EncodeResult c = Encode(cloud, {});
+  EXPECT_TRUE(c.target_met);
+  EXPECT_TRUE(DecodeAnimation(c.bytes, "t").triangles.empty());
+}
+
+TEST(Codec, InvalidInputIsRefusedWithItsReason) {
+  Animation a = Creature(5);
+  a.positions[3 * a.vertex_count + 4] = std::nanf("");
+  try {
+    Encode(a, {});
+    FAIL() << "NaN accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 1, vertex 1"), std::string::npos) << e.what();
+  }
+  Animation b = Creature(5);
+  b.triangles[0] = b.vertex_count;
+  EXPECT_THROW(Encode(b, {}), Error);
+}
+
+TEST(GramPca, MatchesTheSingularValuesOfTheData) {
+  Eigen::MatrixXd y = Eigen::MatrixXd::Random(300, 12);
+  enc::GramPca pca = enc::ComputeGramPca(y);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(y);
+  for (int j = 0; j < 12; ++j) EXPECT_NEAR(std::sqrt(pca.energy(j)), svd.singularValues()(j), 1e-9);
+  Eigen::MatrixXd u = enc::SpatialBases(y, pca, 5);
+  EXPECT_LT((u.transpose() * u - Eigen::MatrixXd::Identity(5, 5)).norm(), 1e-9);
+  EXPECT_NEAR(pca.Residual(5), svd.singularValues().tail(7).squaredNorm(), 1e-8);
+}

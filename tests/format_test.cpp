@@ -1,0 +1,256 @@
+// The container and bitstream as specified in spec/mpca_format.md: bytes
+// as written, and every malformed input refused with a status code.
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "codec/decode_animation.h"
+#include "codec/dec_model.h"
+#include "codec/encoder.h"
+#include "codec/enc_topology.h"
+#include "format/container_reader.h"
+#include "format/container_writer.h"
+#include "format/crc32.h"
+#include "format/format_shared.h"
+#include "io/file_util.h"
+#include "mpca/mpca.h"
+#include "tests/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace mpca;
+
+namespace {
+
+struct Chunk {
+  uint32_t type;
+  uint8_t flags;
+  std::vector<uint8_t> payload;
+  size_t offset;
+};
+
+std::vector<Chunk> Chunks(const std::vector<uint8_t>& file) {
+  std::vector<Chunk> chunks;
+  format::WalkOptions walk;
+  walk.stop_on_bad_crc = false;
+  format::WalkContainer(file.data(), file.size(), walk, nullptr,
+                        [](void* ctx, const format::ChunkView& c) {
+                          static_cast<std::vector<Chunk>*>(ctx)->push_back(
+                              {c.type, c.flags, std::vector<uint8_t>(c.payload, c.payload + c.length), c.offset});
+                          return MPCA_OK;
+                        },
+                        &chunks);
+  return chunks;
+}
+
+// Rebuilds a file from chunks (valid CRCs); the end chunk is added by Finish.
+std::vector<uint8_t> Build(const std::vector<Chunk>& chunks, uint16_t major = format::kVersionMajor) {
+  format::ContainerWriter w(major, format::kVersionMinor);
+  for (const auto& c : chunks)
+    if (c.type != format::kChunkEnd) w.AddChunk(c.type, c.flags & format::kChunkFlagCritical, c.payload);
+  return w.Finish();
+}
+
+mpca_status Open(const std::vector<uint8_t>& bytes) {
+  mpca_decoder* d = nullptr;
+  mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d);
+  if (s == MPCA_OK) EXPECT_NE(d, nullptr); else EXPECT_EQ(d, nullptr);
+  mpca_decoder_destroy(d);
+  return s;
+}
+
+const std::vector<uint8_t>& SmallFile() {
+  static const std::vector<uint8_t> bytes = [] {
+    EncodeOptions o;
+    o.source_name = "creature";
+    return Encode(test::SmallCreature(), o).bytes;
+  }();
+  return bytes;
+}
+
+}  // namespace
+
+TEST(Crc32, MatchesTheIsoHdlcCheckValue) {
+  const char* text = "123456789";
+  EXPECT_EQ(format::Crc32(reinterpret_cast<const uint8_t*>(text), 9), 0xCBF43926u);
+  // Computing over pieces gives the same value.
+  uint32_t part = format::Crc32(reinterpret_cast<const uint8_t*>(text), 4);
+  EXPECT_EQ(format::Crc32(reinterpret_cast<const uint8_t*>(text) + 4, 5, part), 0xCBF43926u);
+}
+
+TEST(Container, LayoutIsAsSpecified) {
+  const auto& file = SmallFile();
+  ASSERT_GE(file.size(), format::kFileHeaderSize);
+  EXPECT_EQ(0, std::memcmp(file.data(), format::kMagic, 8));
+  EXPECT_EQ(file[8] | file[9] << 8, format::kVersionMajor);
+  EXPECT_EQ(file[10] | file[11] << 8, format::kVersionMinor);
+  auto chunks = Chunks(file);
+  ASSERT_GE(chunks.size(), 6u);
+  EXPECT_EQ(chunks.front().type, format::kChunkHeader);
+  EXPECT_EQ(chunks.front().offset, format::kFileHeaderSize);
+  EXPECT_EQ(chunks.back().type, format::kChunkEnd);
+  EXPECT_TRUE(chunks.back().payload.empty());
+  // Each chunk: type, length, flags, payload, CRC over all of them.
+  for (const auto& c : chunks) {
+    const uint8_t* at = file.data() + c.offset;
+    uint32_t type, length, crc;
+    std::memcpy(&type, at, 4);
+    std::memcpy(&length, at + 4, 4);
+    std::memcpy(&crc, at + 9 + length, 4);
+    EXPECT_EQ(type, c.type);
+    EXPECT_EQ(length, c.payload.size());
+    EXPECT_EQ(crc, format::Crc32(at, 9 + length));
+  }
+  // HEAD carries the counts.
+  const auto& head = chunks.front().payload;
+  ASSERT_EQ(head.size(), format::kHeaderPayloadSize);
+  uint32_t n, m;
+  std::memcpy(&n, head.data(), 4);
+  std::memcpy(&m, head.data() + 4, 4);
+  Animation a = test::SmallCreature();
+  EXPECT_EQ(n, a.vertex_count);
+  EXPECT_EQ(m, a.frame_count);
+}
+
+TEST(Container, EveryPrefixIsRefusedCleanly) {
+  const auto& file = SmallFile();
+  ASSERT_EQ(Open(file), MPCA_OK);
+  for (size_t n = 0; n < file.size(); ++n) {
+    std::vector<uint8_t> prefix(file.begin(), file.begin() + std::ptrdiff_t(n));
+    mpca_status s = Open(prefix);
+    ASSERT_NE(s, MPCA_OK) << "prefix of " << n << " bytes decoded";
+    ASSERT_TRUE(s == MPCA_ERROR_TRUNCATED || s == MPCA_ERROR_NOT_MPCA) << n << ": " << mpca_status_string(s);
+  }
+}
+
+TEST(Container, AFlippedByteInAnyChunkIsACrcError) {
+  const auto& file = SmallFile();
+  for (const auto& c : Chunks(file)) {
+    // One byte in the payload (or in the header when the payload is empty).
+    size_t at = c.offset + format::kChunkHeaderSize + c.payload.size() / 2;
+    if (c.payload.empty()) at = c.offset + 8;  // flags byte
+    std::vector<uint8_t> bad = file;
+    bad[at] ^= 0x10;
+    char name[5];
+    format::FourCCName(c.type, name);
+    EXPECT_EQ(Open(bad), MPCA_ERROR_CRC_MISMATCH) << "chunk " << name;
+  }
+}
+
+TEST(Container, UnknownAncillaryChunkIsSkipped) {
+  auto chunks = Chunks(SmallFile());
+  chunks.insert(chunks.begin() + 1, Chunk{format::FourCC('X', 'T', 'R', 'A'), 0, {1, 2, 3, 4, 5}, 0});
+  std::vector<uint8_t> file = Build(chunks);
+  ASSERT_EQ(Open(file), MPCA_OK);
+  Animation with = DecodeAnimation(file, "with");
+  Animation without = DecodeAnimation(SmallFile(), "without");
+  EXPECT_EQ(with.positions, without.positions);
+}
+
+TEST(Container, UnknownCriticalChunkIsRejected) {
+  auto chunks = Chunks(SmallFile());
+  chunks.insert(chunks.begin() + 1, Chunk{format::FourCC('X', 'T', 'R', 'A'), format::kChunkFlagCritical, {1}, 0});
+  EXPECT_EQ(Open(Build(chunks)), MPCA_ERROR_UNKNOWN_CRITICAL_CHUNK);
+}
+
+TEST(Container, NewerMajorVersionIsRejected) {
+  EXPECT_EQ(Open(Build(Chunks(SmallFile()), format::kVersionMajor + 1)), MPCA_ERROR_UNSUPPORTED_VERSION);
+}
+
+TEST(Container, NewerMinorVersionDecodes) {
+  std::vector<uint8_t> file = SmallFile();
+  file[10] = uint8_t(format::kVersionMinor + 1);  // the version is outside every CRC
+  EXPECT_EQ(Open(file), MPCA_OK);
+}
+
+TEST(Container, StructuralErrorsAreNamed) {
+  auto chunks = Chunks(SmallFile());
+  {  // duplicated chunk
+    auto dup = chunks;
+    dup.insert(dup.begin() + 2, dup[1]);
+    EXPECT_EQ(Open(Build(dup)), MPCA_ERROR_DUPLICATE_CHUNK);
+  }
+  {  // header not first
+    auto swapped = chunks;
+    std::swap(swapped[0], swapped[1]);
+    EXPECT_EQ(Open(Build(swapped)), MPCA_ERROR_MISSING_CHUNK);
+  }
+  for (uint32_t required : {format::kChunkTopology, format::kChunkMean, format::kChunkBases,
+                            format::kChunkCoefficients, format::kChunkAlignment}) {
+    auto missing = chunks;
+    missing.erase(std::remove_if(missing.begin(), missing.end(), [&](const Chunk& c) { return c.type == required; }),
+                  missing.end());
+    EXPECT_EQ(Open(Build(missing)), MPCA_ERROR_MISSING_CHUNK);
+  }
+  {  // bytes after the end chunk
+    std::vector<uint8_t> file = SmallFile();
+    file.push_back(0);
+    EXPECT_EQ(Open(file), MPCA_ERROR_TRAILING_DATA);
+  }
+  {  // a header count over the caller's limit
+    mpca_limits limits{};
+    limits.max_vertices = 10;
+    mpca_decoder* d = nullptr;
+    EXPECT_EQ(mpca_decoder_create(SmallFile().data(), SmallFile().size(), nullptr, &limits, &d),
+              MPCA_ERROR_LIMIT_EXCEEDED);
+  }
+  {  // not an mpca file at all
+    std::vector<uint8_t> text(64, 'a');
+    EXPECT_EQ(Open(text), MPCA_ERROR_NOT_MPCA);
+  }
+}
+
+TEST(Container, HugeHeaderCountsAreRefusedBeforeAllocating) {
+  auto chunks = Chunks(SmallFile());
+  for (int field : {0, 1, 2, 5}) {  // vertices, frames, triangles, components
+    auto bomb = chunks;
+    uint32_t huge = 0xFFFFFFF0u;
+    std::memcpy(bomb[0].payload.data() + (field == 5 ? 20 : 4 * field), &huge, 4);
+    mpca_status s = Open(Build(bomb));
+    EXPECT_NE(s, MPCA_OK) << "field " << field;
+  }
+}
+
+TEST(Container, PayloadParsersSurviveBitFlipsWithoutCrc) {
+  // With CRC checking off, every single-bit flip reaches the payload
+  // parsers: each must return a status (or decode), never crash.
+  const auto& file = SmallFile();
+  dec::OpenOptions options;
+  options.verify_crc = false;
+  size_t refused = 0;
+  for (size_t i = format::kFileHeaderSize; i < file.size(); i += 7) {
+    std::vector<uint8_t> bad = file;
+    bad[i] ^= uint8_t(1u << (i % 8));
+    dec::Memory memory(nullptr, uint64_t(1) << 30);
+    dec::Model model;
+    if (dec::OpenModel(bad.data(), bad.size(), options, memory, &model) != MPCA_OK) ++refused;
+    dec::FreeModel(memory, &model);
+  }
+  EXPECT_GT(refused, 0u);
+}
+
+TEST(Golden, EncoderOutputIsByteExact) {
+  // Regenerate only on purpose: MPCA_UPDATE_GOLDEN=1 ctest -R Golden
+  const fs::path golden = fs::path(MPCA_SOURCE_DIR) / "corpus/conformance/creature-v1.0.mpca";
+  if (std::getenv("MPCA_UPDATE_GOLDEN")) io::WriteFileAtomically(golden.string(), SmallFile());
+  ASSERT_TRUE(fs::exists(golden)) << golden;
+  EXPECT_TRUE(io::ReadFileBytes(golden.string()) == SmallFile())
+      << "the encoder's output changed: if intended, regenerate with MPCA_UPDATE_GOLDEN=1";
+}
+
+TEST(Golden, ReleasedFilesKeepDecoding) {
+  // Every file in corpus/conformance/ decodes and meets the target it was
+  // written for against the generator's animation.
+  const fs::path dir = fs::path(MPCA_SOURCE_DIR) / "corpus/conformance";
+  Animation original = test::SmallCreature();
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".mpca") continue;
+    Animation decoded = DecodeAnimation(io::ReadFileBytes(entry.path().string()), entry.path().string());
+    ASSERT_EQ(decoded.vertex_count, original.vertex_count);
+    ASSERT_EQ(decoded.frame_count, original.frame_count);
+    EXPECT_LE(MeasureError(original, decoded.positions.data()).kg_percent, 0.5) << entry.path();
+    EXPECT_EQ(enc::CanonicalTriangles(decoded.triangles), enc::CanonicalTriangles(original.triangles));
+    ++checked;
+  }
+  EXPECT_GE(checked, 1);
+}

@@ -1,0 +1,58 @@
+#include "tests/test_support.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "corpus/generator.h"
+
+namespace fs = std::filesystem;
+
+namespace mpca::test {
+
+std::string SharedCorpus() {
+  std::error_code ec;
+  return fs::exists(fs::path(MPCA_SHARED_CORPUS) / "manifest.json", ec) ? std::string(MPCA_SHARED_CORPUS) : "";
+}
+
+namespace {
+struct TempRoot {
+  fs::path path;
+  TempRoot() {
+    path = fs::temp_directory_path() / ("mpca-test-" + std::to_string(::getpid()));
+    fs::create_directories(path);
+  }
+  ~TempRoot() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+}  // namespace
+
+std::string TempDir(const std::string& name) {
+  static TempRoot root;
+  fs::path p = root.path / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+Animation SmallCreature() {
+  corpus::CreatureOptions o;
+  o.rings = 8;
+  o.sides = 6;
+  o.frames = 20;
+  return corpus::GenerateCreature(o);
+}
+
+std::vector<std::string> CorpusEntries() {
+  std::vector<std::string> names;
+  if (SharedCorpus().empty()) return names;
+  std::ifstream in(fs::path(SharedCorpus()) / "manifest.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  for (const auto& e : j["entries"]) names.push_back(e["name"].get<std::string>());
+  return names;
+}
+
+}  // namespace mpca::test

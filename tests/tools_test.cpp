@@ -1,0 +1,141 @@
+// The command-line tools as a user runs them: exit codes, one-line errors,
+// no partial outputs, inputs never overwritten.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/file_util.h"
+#include "io/pc2.h"
+#include "io/obj.h"
+#include "tests/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace mpca;
+
+namespace {
+
+struct ToolRun {
+  int exit_code;
+  std::string out, err;
+};
+
+ToolRun Tool(const std::string& args) {
+  const std::string dir = test::TempDir("capture");
+  const std::string cmd = std::string(MPCA_TOOLS_DIR) + "/" + args + " >" + dir + "/out 2>" + dir + "/err";
+  int status = std::system(cmd.c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir + "/out"), slurp(dir + "/err")};
+}
+
+size_t Lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// A generated PC2 + OBJ pair in a fresh folder.
+std::string Sample(const std::string& name) {
+  const std::string dir = test::TempDir(name);
+  Animation a = test::SmallCreature();
+  io::WritePc2(dir + "/c.pc2", a, 0, a.frame_count);
+  io::WriteObjFrame(dir + "/c.obj", a, 0);
+  return dir;
+}
+
+}  // namespace
+
+TEST(Tools, EncodeDecodeInfoRoundTrip) {
+  const std::string dir = Sample("roundtrip");
+  ToolRun enc = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.mpca --json");
+  ASSERT_EQ(enc.exit_code, 0) << enc.err;
+  nlohmann::json j = nlohmann::json::parse(enc.out);
+  for (const char* key : {"vertices", "frames", "bytes", "ratio_to_float32", "bpvf", "kg_percent", "seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_LE(j["kg_percent"].get<double>(), 0.5);
+  EXPECT_EQ(j["bytes"].get<size_t>(), fs::file_size(dir + "/c.mpca"));
+
+  ToolRun dec = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/d.pc2");
+  ASSERT_EQ(dec.exit_code, 0) << dec.err;
+  Animation d = io::ReadPc2(dir + "/d.pc2");
+  EXPECT_EQ(d.frame_count, test::SmallCreature().frame_count);
+  EXPECT_EQ(io::ReadObj(dir + "/d.obj").vertex_count(), d.vertex_count);
+
+  ToolRun range = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/frames --frames 2:5");
+  ASSERT_EQ(range.exit_code, 0) << range.err;
+  EXPECT_TRUE(fs::exists(dir + "/frames/0002.obj"));
+  EXPECT_TRUE(fs::exists(dir + "/frames/0004.obj"));
+  EXPECT_FALSE(fs::exists(dir + "/frames/0005.obj"));
+  EXPECT_FALSE(fs::exists(dir + "/frames/0001.obj"));
+
+  ToolRun info = Tool("mpca-info " + dir + "/c.mpca --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  nlohmann::json i = nlohmann::json::parse(info.out);
+  EXPECT_TRUE(i["valid"].get<bool>());
+  EXPECT_EQ(i["vertices"].get<uint32_t>(), d.vertex_count);
+  EXPECT_EQ(i["chunks"].front()["type"], "HEAD");
+  EXPECT_EQ(i["chunks"].back()["type"], "MEND");
+  ToolRun text = Tool("mpca-info " + dir + "/c.mpca");
+  EXPECT_NE(text.out.find("BASE"), std::string::npos);
+}
+
+TEST(Tools, BadInputGivesOneLineAndNoOutput) {
+  const std::string dir = Sample("bad");
+  ToolRun missing = Tool("mpca-enc " + dir + "/nope.pc2 -o " + dir + "/x.mpca");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_EQ(Lines(missing.err), 1u) << missing.err;
+  EXPECT_NE(missing.err.find("nope.pc2"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/x.mpca"));
+
+  // A corrupt .mpca: mpca-dec refuses it and writes nothing.
+  ASSERT_EQ(Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.mpca -q").exit_code, 0);
+  std::vector<uint8_t> bytes = io::ReadFileBytes(dir + "/c.mpca");
+  bytes[bytes.size() / 2] ^= 0xFF;
+  io::WriteFileAtomically(dir + "/bad.mpca", bytes);
+  ToolRun dec = Tool("mpca-dec " + dir + "/bad.mpca -o " + dir + "/out.pc2");
+  EXPECT_NE(dec.exit_code, 0);
+  EXPECT_EQ(Lines(dec.err), 1u) << dec.err;
+  EXPECT_NE(dec.err.find("crc"), std::string::npos) << dec.err;
+  EXPECT_FALSE(fs::exists(dir + "/out.pc2"));
+  EXPECT_NE(Tool("mpca-info " + dir + "/bad.mpca").exit_code, 0);
+
+  // NaN coordinates are named.
+  Animation a = test::SmallCreature();
+  a.positions[5] = std::nanf("");
+  io::WritePc2(dir + "/nan.pc2", a, 0, a.frame_count);
+  io::WriteObjFrame(dir + "/nan.obj", test::SmallCreature(), 0);
+  ToolRun nan = Tool("mpca-enc " + dir + "/nan.pc2 -o " + dir + "/nan.mpca");
+  EXPECT_NE(nan.exit_code, 0);
+  EXPECT_NE(nan.err.find("non-finite"), std::string::npos) << nan.err;
+  EXPECT_FALSE(fs::exists(dir + "/nan.mpca"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
+}
+
+TEST(Tools, InputsAreNeverOverwritten) {
+  const std::string dir = Sample("overwrite");
+  const auto before = io::ReadFileBytes(dir + "/c.pc2");
+  ToolRun same = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.pc2 -f");
+  EXPECT_NE(same.exit_code, 0);
+  EXPECT_EQ(io::ReadFileBytes(dir + "/c.pc2"), before);
+  ASSERT_EQ(Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.mpca -q").exit_code, 0);
+  ToolRun exists = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.mpca");
+  EXPECT_NE(exists.exit_code, 0);
+  EXPECT_NE(exists.err.find("-f"), std::string::npos) << exists.err;
+}
+
+TEST(Tools, HelpIsAvailable) {
+  for (const char* tool : {"mpca-enc", "mpca-dec", "mpca-info", "mpca-gen"}) {
+    ToolRun r = Tool(std::string(tool) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << tool;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << tool;
+  }
+}
+
+TEST(Tools, DemoRunsWithoutInput) {
+  const std::string dir = test::TempDir("demo");
+  ToolRun r = Tool("mpca-enc --demo -o " + dir + "/demo.mpca");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("bpvf"), std::string::npos);
+  EXPECT_NE(r.out.find("KG error"), std::string::npos);
+}
