@@ -1,1 +1,4 @@
-
+get_filename_component(MPCA_SHARED_CORPUS "${PROJECT_SOURCE_DIR}/../shared/corpus" ABSOLUTE)
+add_executable(mpca_bench codec_bench.cpp)
+target_link_libraries(mpca_bench PRIVATE mpca_toolkit benchmark::benchmark)
+target_compile_definitions(mpca_bench PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}")

@@ -3,7 +3,10 @@
 // independently.
 #include <Eigen/SVD>
 #include <cmath>
+#include <atomic>
+#include <cstdlib>
 #include <memory>
+#include <new>
 
 #include "codec/decode_animation.h"
 #include "codec/enc_pca.h"
@@ -177,4 +180,34 @@ TEST(GramPca, MatchesTheSingularValuesOfTheData) {
   Eigen::MatrixXd u = enc::SpatialBases(y, pca, 5);
   EXPECT_LT((u.transpose() * u - Eigen::MatrixXd::Identity(5, 5)).norm(), 1e-9);
   EXPECT_NEAR(pca.Residual(5), svd.singularValues().tail(7).squaredNorm(), 1e-8);
+}
+
+// Counts every global operator new, to show that decoding a frame
+// allocates nothing once the decoder is open.
+static std::atomic<size_t> g_allocations{0};
+void* operator new(size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+TEST(Decoder, DecodingAFrameAllocatesNothing) {
+  Animation a = Creature();
+  EncodeResult r = Encode(a, {});
+  size_t hooked = 0;
+  mpca_allocator hook{&hooked,
+                      [](void* opaque, size_t size) { ++*static_cast<size_t*>(opaque); return std::malloc(size); },
+                      [](void*, void* p) { std::free(p); }};
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(r.bytes.data(), r.bytes.size(), &hook, nullptr, &d), MPCA_OK);
+  EXPECT_GT(hooked, 0u);  // the decoder's own tables came from the hook
+  std::vector<float> out(size_t(a.vertex_count) * 3);
+  const size_t before_new = g_allocations.load(), before_hook = hooked;
+  for (uint32_t f = 0; f < a.frame_count; ++f)
+    ASSERT_EQ(mpca_decoder_decode_frame(d, f, out.data(), 12, out.size() * 4), MPCA_OK);
+  EXPECT_EQ(g_allocations.load(), before_new);
+  EXPECT_EQ(hooked, before_hook);
+  mpca_decoder_destroy(d);
 }
