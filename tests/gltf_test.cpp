@@ -1,0 +1,108 @@
+// glTF evaluation on small files written here, for what the corpus does not
+// exercise: STEP and CUBICSPLINE samplers, node hierarchies, clip choice,
+// URIs that leave the folder.
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/gltf_reader.h"
+#include "tests/test_support.h"
+
+using namespace mpca;
+using nlohmann::json;
+
+namespace {
+
+// One triangle under a parent node rotated 90 degrees about z; the child's
+// translation is animated by two clips, "step" and "cubic", over t in [0, 1].
+std::string WriteAnimatedTriangle(const std::string& dir, const std::string& buffer_uri = "t.bin") {
+  std::vector<float> data = {0, 0, 0, 1, 0, 0, 0, 1, 0,  // positions
+                             0, 1,                      // times
+                             0, 0, 0, 2, 0, 0,          // step values
+                             // cubic: key 0 (in, value, out), key 1 (in, value, out)
+                             0, 0, 0, 0, 0, 0, 3, 0, 0, 3, 0, 0, 2, 0, 0, 0, 0, 0};
+  std::ofstream(dir + "/t.bin", std::ios::binary).write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size() * 4));
+  json j;
+  j["asset"] = {{"version", "2.0"}};
+  j["buffers"] = json::array({{{"uri", buffer_uri}, {"byteLength", data.size() * 4}}});
+  j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+                                  {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 8}},
+                                  {{"buffer", 0}, {"byteOffset", 44}, {"byteLength", 24}},
+                                  {{"buffer", 0}, {"byteOffset", 68}, {"byteLength", 72}}});
+  j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+                                 {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"},
+                                 {"min", {0}}, {"max", {1}}},
+                                {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}},
+                                {{"bufferView", 3}, {"componentType", 5126}, {"count", 6}, {"type", "VEC3"}}});
+  j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}}}})}}});
+  const double s = std::sqrt(0.5);
+  j["nodes"] = json::array({{{"children", {1}}, {"rotation", {0, 0, s, s}}}, {{"mesh", 0}}});
+  j["scenes"] = json::array({{{"nodes", {0}}}});
+  j["scene"] = 0;
+  j["animations"] = json::array(
+      {{{"name", "step"},
+        {"samplers", json::array({{{"input", 1}, {"output", 2}, {"interpolation", "STEP"}}})},
+        {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}})}},
+       {{"name", "cubic"},
+        {"samplers", json::array({{{"input", 1}, {"output", 3}, {"interpolation", "CUBICSPLINE"}}})},
+        {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}})}}});
+  const std::string path = dir + "/t.gltf";
+  std::ofstream(path) << j.dump();
+  return path;
+}
+
+// World x of the child's origin appears as world y (the parent turns +x to +y).
+double OriginY(const Animation& a, uint32_t frame) { return a.Frame(frame)[1]; }
+
+}  // namespace
+
+TEST(Gltf, StepHoldsThePreviousKey) {
+  std::string path = WriteAnimatedTriangle(test::TempDir("gltf-step"));
+  io::GltfOptions o;
+  o.fps = 4;
+  o.clip = "step";
+  Animation a = io::ReadGltf(path, o);
+  ASSERT_EQ(a.frame_count, 5u);  // t = 0, .25, .5, .75, 1
+  ASSERT_EQ(a.vertex_count, 3u);
+  for (uint32_t f = 0; f < 4; ++f) EXPECT_NEAR(OriginY(a, f), 0.0, 1e-6) << f;
+  EXPECT_NEAR(OriginY(a, 4), 2.0, 1e-6);
+  EXPECT_NEAR(a.Frame(4)[0], 0.0, 1e-6);
+}
+
+TEST(Gltf, CubicSplineFollowsTheHermiteCurve) {
+  std::string path = WriteAnimatedTriangle(test::TempDir("gltf-cubic"));
+  io::GltfOptions o;
+  o.fps = 4;
+  o.clip = "1";  // by index
+  Animation a = io::ReadGltf(path, o);
+  ASSERT_EQ(a.frame_count, 5u);
+  // p0 = 0, out-tangent m0 = 3, p1 = 2, in-tangent m1 = 3, dt = 1.
+  for (uint32_t f = 0; f <= 4; ++f) {
+    const double u = f / 4.0, u2 = u * u, u3 = u2 * u;
+    const double expected = (u3 - 2 * u2 + u) * 3 + (-2 * u3 + 3 * u2) * 2 + (u3 - u2) * 3;
+    EXPECT_NEAR(OriginY(a, f), expected, 1e-6) << "u = " << u;
+  }
+}
+
+TEST(Gltf, UnknownClipListsTheClips) {
+  std::string path = WriteAnimatedTriangle(test::TempDir("gltf-clip"));
+  io::GltfOptions o;
+  o.clip = "walk";
+  try {
+    io::ReadGltf(path, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"cubic\""), std::string::npos) << e.what();
+  }
+}
+
+TEST(Gltf, BufferUriOutsideTheFolderIsRefused) {
+  const std::string dir = test::TempDir("gltf-escape");
+  std::string path = WriteAnimatedTriangle(dir, "../gltf-escape/t.bin");
+  EXPECT_NO_THROW(io::ReadGltf(path, {}));  // leaves and comes back: still inside
+  path = WriteAnimatedTriangle(dir, "../elsewhere.bin");
+  std::ofstream(test::TempDir("gltf-escape-target") + "/../elsewhere.bin") << "x";
+  EXPECT_THROW(io::ReadGltf(path, {}), Error);
+}
