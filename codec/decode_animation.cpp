@@ -6,7 +6,8 @@
 
 namespace mpca {
 
-Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& name) {
+Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& name, uint32_t first,
+                          uint32_t count) {
   mpca_decoder* raw = nullptr;
   mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &raw);
   if (s != MPCA_OK) throw Error(name + ": " + mpca_status_string(s));
@@ -15,7 +16,11 @@ Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& 
   mpca_decoder_info(decoder.get(), &info);
   Animation a;
   a.vertex_count = info.vertex_count;
-  a.frame_count = info.frame_count;
+  if (count == 0 && first < info.frame_count) count = info.frame_count - first;
+  if (first >= info.frame_count || count > info.frame_count - first)
+    throw Error(name + ": frames " + std::to_string(first) + ":" + std::to_string(uint64_t(first) + count) +
+                " are outside the file's " + std::to_string(info.frame_count) + " frames");
+  a.frame_count = count;
   a.fps = info.frames_per_second;
   a.source = name;
   a.triangles.resize(size_t(info.triangle_count) * 3);
@@ -23,8 +28,8 @@ Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& 
   a.positions.resize(size_t(a.vertex_count) * a.frame_count * 3);
   const size_t frame_bytes = size_t(a.vertex_count) * 12;
   for (uint32_t f = 0; f < a.frame_count; ++f) {
-    s = mpca_decoder_decode_frame(decoder.get(), f, a.Frame(f), 12, frame_bytes);
-    if (s != MPCA_OK) throw Error(name + ": frame " + std::to_string(f) + ": " + mpca_status_string(s));
+    s = mpca_decoder_decode_frame(decoder.get(), first + f, a.Frame(f), 12, frame_bytes);
+    if (s != MPCA_OK) throw Error(name + ": frame " + std::to_string(first + f) + ": " + mpca_status_string(s));
   }
   return a;
 }

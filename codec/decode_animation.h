@@ -9,7 +9,11 @@
 
 namespace mpca {
 
-// Throws Error("<name>: <status>") on any decoder status other than OK.
-Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& name);
+// Decodes frames [first, first + count) (count 0: to the end) into an
+// Animation whose frame 0 is file frame `first`. Throws Error("<name>:
+// <status>") on any decoder status other than OK, or on a range outside the
+// file.
+Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& name, uint32_t first = 0,
+                          uint32_t count = 0);
 
 }  // namespace mpca

@@ -77,7 +77,7 @@ Animation ReadObjSequence(const std::string& where) {
   return a;
 }
 
-void WriteObjSequence(const std::string& where, const Animation& a, uint32_t first, uint32_t count) {
+void WriteObjSequence(const std::string& where, const Animation& a, uint32_t first_number) {
   std::string pattern = where;
   if (!IsFramePattern(where)) {
     fs::create_directories(where);
@@ -86,7 +86,7 @@ void WriteObjSequence(const std::string& where, const Animation& a, uint32_t fir
     fs::path parent = fs::path(where).parent_path();
     if (!parent.empty()) fs::create_directories(parent);
   }
-  for (uint32_t f = first; f < first + count; ++f) WriteObjFrame(FormatFrame(pattern, f), a, f);
+  for (uint32_t f = 0; f < a.frame_count; ++f) WriteObjFrame(FormatFrame(pattern, first_number + f), a, f);
 }
 
 }  // namespace mpca::io

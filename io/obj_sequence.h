@@ -15,9 +15,9 @@ std::vector<std::string> ListObjSequence(const std::string& directory_or_pattern
 // error names the first frame that differs.
 Animation ReadObjSequence(const std::string& directory_or_pattern);
 
-// Writes frames [first, first + count) as pattern-named files (or
-// directory/NNNN.obj), each all-or-nothing.
+// Writes every frame as a pattern-named file (or directory/NNNN.obj),
+// numbered from `first_number`, each file all-or-nothing.
 void WriteObjSequence(const std::string& directory_or_pattern, const Animation& animation,
-                      uint32_t first, uint32_t count);
+                      uint32_t first_number = 0);
 
 }  // namespace mpca::io

@@ -49,11 +49,12 @@ Animation ReadPc2(const std::string& path) {
   return a;
 }
 
-void WritePc2(const std::string& path, const Animation& a, uint32_t first, uint32_t count) {
+void WritePc2(const std::string& path, const Animation& a, uint32_t start_frame) {
+  const uint32_t count = a.frame_count;
   std::string header(kHeaderSize, '\0');
   std::memcpy(&header[0], kSignature, sizeof kSignature);
   const uint32_t version = 1, points = a.vertex_count;
-  const float start = float(first), rate = 1.0f;
+  const float start = float(start_frame), rate = 1.0f;
   std::memcpy(&header[12], &version, 4);
   std::memcpy(&header[16], &points, 4);
   std::memcpy(&header[20], &start, 4);
@@ -61,7 +62,7 @@ void WritePc2(const std::string& path, const Animation& a, uint32_t first, uint3
   std::memcpy(&header[28], &count, 4);
   AtomicFile out(path);
   out.stream().write(header.data(), std::streamsize(header.size()));
-  out.stream().write(reinterpret_cast<const char*>(a.Frame(first)),
+  out.stream().write(reinterpret_cast<const char*>(a.positions.data()),
                      std::streamsize(size_t(count) * a.vertex_count * 12));
   out.Commit();
 }

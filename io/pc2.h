@@ -10,7 +10,7 @@ namespace mpca::io {
 // Reads positions only; the caller supplies topology. The header's counts
 // must agree with the file size exactly, so a lying header allocates nothing.
 Animation ReadPc2(const std::string& path);
-void WritePc2(const std::string& path, const Animation& animation, uint32_t first_frame,
-              uint32_t frame_count);
+// Writes every frame; the header's start frame is `start_frame`.
+void WritePc2(const std::string& path, const Animation& animation, uint32_t start_frame = 0);
 
 }  // namespace mpca::io

@@ -32,7 +32,7 @@ std::string ErrorOf(const std::function<void()>& f) {
 TEST(Pc2, WriteThenReadIsExact) {
   Animation a = test::SmallCreature();
   const std::string path = test::TempDir("pc2") + "/a.pc2";
-  io::WritePc2(path, a, 0, a.frame_count);
+  io::WritePc2(path, a);
   Animation b = io::ReadPc2(path);
   EXPECT_EQ(b.vertex_count, a.vertex_count);
   EXPECT_EQ(b.frame_count, a.frame_count);
@@ -106,7 +106,7 @@ TEST(ObjSequence, MismatchedFrameIsNamed) {
 TEST(Input, Pc2FindsTheObjBesideIt) {
   Animation a = test::SmallCreature();
   const std::string dir = test::TempDir("input");
-  io::WritePc2(dir + "/c.pc2", a, 0, a.frame_count);
+  io::WritePc2(dir + "/c.pc2", a);
   EXPECT_NE(ErrorOf([&] { io::ReadAnimation(dir + "/c.pc2", {}); }).find("--topology"), std::string::npos);
   io::WriteObjFrame(dir + "/c.obj", a, 0);
   Animation b = io::ReadAnimation(dir + "/c.pc2", {});

@@ -38,7 +38,7 @@ size_t Lines(const std::string& s) { return size_t(std::count(s.begin(), s.end()
 std::string Sample(const std::string& name) {
   const std::string dir = test::TempDir(name);
   Animation a = test::SmallCreature();
-  io::WritePc2(dir + "/c.pc2", a, 0, a.frame_count);
+  io::WritePc2(dir + "/c.pc2", a);
   io::WriteObjFrame(dir + "/c.obj", a, 0);
   return dir;
 }
@@ -102,7 +102,7 @@ TEST(Tools, BadInputGivesOneLineAndNoOutput) {
   // NaN coordinates are named.
   Animation a = test::SmallCreature();
   a.positions[5] = std::nanf("");
-  io::WritePc2(dir + "/nan.pc2", a, 0, a.frame_count);
+  io::WritePc2(dir + "/nan.pc2", a);
   io::WriteObjFrame(dir + "/nan.obj", test::SmallCreature(), 0);
   ToolRun nan = Tool("mpca-enc " + dir + "/nan.pc2 -o " + dir + "/nan.mpca");
   EXPECT_NE(nan.exit_code, 0);

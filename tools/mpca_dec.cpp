@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
-#include <memory>
 
+#include "codec/decode_animation.h"
 #include "io/file_util.h"
 #include "io/obj.h"
 #include "io/obj_sequence.h"
@@ -61,27 +61,16 @@ int main(int argc, char** argv) {
 
   return tools::RunTool("mpca-dec", [&] {
     std::vector<uint8_t> bytes = io::ReadFileBytes(input);
+    // The frame count comes from the header alone; then only the requested
+    // frames are reconstructed.
     mpca_decoder* raw = nullptr;
     mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &raw);
     if (s != MPCA_OK) throw Error(input + ": " + mpca_status_string(s));
-    std::unique_ptr<mpca_decoder, void (*)(mpca_decoder*)> decoder(raw, mpca_decoder_destroy);
     mpca_info info;
-    mpca_decoder_info(decoder.get(), &info);
-    FrameRange range = ParseRange(frames_text, info.frame_count);
-
-    // Decoded frames [first, end) placed at their own indices, so writers
-    // keep frame numbers.
-    Animation a;
-    a.vertex_count = info.vertex_count;
-    a.frame_count = range.end;
-    a.fps = info.frames_per_second;
-    a.triangles.resize(size_t(info.triangle_count) * 3);
-    mpca_decoder_triangles(decoder.get(), a.triangles.data(), a.triangles.size());
-    a.positions.resize(size_t(a.vertex_count) * 3 * range.end);
-    for (uint32_t f = range.first; f < range.end; ++f) {
-      s = mpca_decoder_decode_frame(decoder.get(), f, a.Frame(f), 12, size_t(a.vertex_count) * 12);
-      if (s != MPCA_OK) throw Error(input + ": frame " + std::to_string(f) + ": " + mpca_status_string(s));
-    }
+    mpca_decoder_info(raw, &info);
+    mpca_decoder_destroy(raw);
+    const FrameRange range = ParseRange(frames_text, info.frame_count);
+    const Animation a = DecodeAnimation(bytes, input, range.first, range.end - range.first);
 
     std::string ext = fs::path(output).extension().string();
     for (auto& c : ext) c = char(::tolower(c));
@@ -89,12 +78,12 @@ int main(int argc, char** argv) {
       const std::string topology = fs::path(output).replace_extension(".obj").string();
       tools::CheckOutputPath(output, input, force);
       tools::CheckOutputPath(topology, input, force);
-      io::WritePc2(output, a, range.first, range.end - range.first);
-      io::WriteObjFrame(topology, a, range.first);
+      io::WritePc2(output, a, range.first);
+      io::WriteObjFrame(topology, a, 0);
     } else if (io::IsFramePattern(output) || ext.empty()) {
       if (!io::IsFramePattern(output) && fs::exists(output) && !fs::is_directory(output))
         throw Error(output + ": exists and is not a directory");
-      io::WriteObjSequence(output, a, range.first, range.end - range.first);
+      io::WriteObjSequence(output, a, range.first);
     } else {
       throw Error(output + ": unknown output type (expected .pc2, a directory, or a %d pattern)");
     }

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     tools::CheckOutputPath(output, "", force);
     tools::CheckOutputPath(obj, "", force);
     Animation a = corpus::GenerateCreature(o);
-    io::WritePc2(output, a, 0, a.frame_count);
+    io::WritePc2(output, a);
     io::WriteObjFrame(obj, a, 0);
     return 0;
   });
