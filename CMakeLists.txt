@@ -58,6 +58,10 @@ add_library(mpca_encoder STATIC
   codec/enc_pca.cpp
   codec/enc_stream.cpp
   codec/enc_pca_codec.cpp
+  codec/enc_mesh_graph.cpp
+  codec/enc_motion_analysis.cpp
+  codec/enc_segment.cpp
+  codec/partition_metrics.cpp
 )
 target_include_directories(mpca_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mpca_encoder PUBLIC mpca_decoder Eigen3::Eigen

@@ -92,12 +92,35 @@ mpca_status mpca_decoder_info(const mpca_decoder* d, mpca_info* out) {
   out->triangle_count = m.triangle_count;
   out->frame_count = m.frame_count;
   out->component_count = m.component_count;
-  out->part_count = 1;
+  out->part_count = m.part_count;
   out->frames_per_second = m.fps;
   out->version_major = m.version_major;
   out->version_minor = m.version_minor;
   out->method = m.method;
   out->aligned = m.aligned ? 1 : 0;
+  return MPCA_OK;
+}
+
+mpca_status mpca_decoder_part(const mpca_decoder* d, uint32_t index, mpca_part_info* out) {
+  if (!d || !out) return MPCA_ERROR_INVALID_ARGUMENT;
+  if (index >= d->model.part_count) return MPCA_ERROR_OUT_OF_RANGE;
+  const mpca::dec::Part& p = d->model.parts[index];
+  std::memset(out, 0, sizeof *out);
+  out->vertex_count = p.vertex_count;
+  out->shared_vertex_count = p.shared_count;
+  out->component_count = p.component_count;
+  out->own_alignment = p.alignment ? 1 : 0;
+  out->stream_bytes = p.stream_bytes;
+  return MPCA_OK;
+}
+
+mpca_status mpca_decoder_part_vertices(const mpca_decoder* d, uint32_t index, uint32_t* vertices,
+                                       size_t capacity) {
+  if (!d || !vertices) return MPCA_ERROR_INVALID_ARGUMENT;
+  if (index >= d->model.part_count) return MPCA_ERROR_OUT_OF_RANGE;
+  const mpca::dec::Part& p = d->model.parts[index];
+  if (capacity < p.vertex_count) return MPCA_ERROR_BUFFER_TOO_SMALL;
+  for (uint32_t i = 0; i < p.vertex_count; ++i) vertices[i] = p.vertices ? p.vertices[i] : i;
   return MPCA_OK;
 }
 

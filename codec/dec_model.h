@@ -1,7 +1,8 @@
 // The decoded, dequantized contents of an mpca file: what reconstruction
-// reads. Layouts: mean[3N] and each basis [3N] hold x y z per vertex;
-// coefficients[M][K]; alignment[M][12] is the row-major 3x4 map [L | t]
-// from aligned space to frame space.
+// reads. A file is a set of parts (one, covering every vertex, in version
+// 1 files); each part has its own PCA. Layouts: mean[3n] and each basis
+// [3n] hold x y z per part vertex; coefficients[M][k]; alignment maps are
+// [M][12], the row-major 3x4 map [L | t] from aligned space to frame space.
 #pragma once
 #include <cstdint>
 
@@ -10,19 +11,30 @@
 
 namespace mpca::dec {
 
+struct Part {
+  uint32_t vertex_count = 0, component_count = 0;
+  uint32_t shared_count = 0;         // vertices this part shares with another
+  uint32_t* vertices = nullptr;      // input vertex ids, ascending; nullptr = all, in order
+  float* weights = nullptr;          // blend weights normalised per vertex; nullptr = 1
+  float* mean = nullptr;
+  float* bases = nullptr;
+  float* coefficients = nullptr;
+  float* alignment = nullptr;        // the part's own maps, or nullptr
+  uint64_t stream_bytes = 0;         // bytes of this part's tables in the file
+};
+
 struct Model {
   uint16_t version_major = 0, version_minor = 0;
   uint32_t vertex_count = 0, frame_count = 0, triangle_count = 0, component_count = 0;
   float fps = 0;
   uint8_t method = 0;
-  bool aligned = false;
+  bool aligned = false;              // a global alignment (ALGN) is present
   uint8_t topology_coder = 0;
 
-  float* mean = nullptr;
-  float* bases = nullptr;
-  float* coefficients = nullptr;
-  float* alignment = nullptr;   // nullptr when !aligned
+  float* alignment = nullptr;        // global maps, nullptr when !aligned
   uint32_t* triangles = nullptr;
+  Part* parts = nullptr;
+  uint32_t part_count = 0;
 };
 
 struct OpenOptions {

@@ -209,7 +209,9 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   contents.aligned = aligned;
   contents.topology = topology.payload;
   contents.alignment = p.alignment;
-  contents.mean = p.mean;
+  contents.parts.resize(1);
+  enc::PartStream& part = contents.parts[0];
+  part.mean = p.mean;
   // The search compares candidates at a fast zstd level; the error does not
   // depend on it, and only the chosen candidate is compressed at full level.
   contents.zstd_level = std::min(o.zstd_level, 3);
@@ -227,15 +229,15 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     say("quantizing K=" + std::to_string(k) + " (attempt " + std::to_string(attempt) + ")");
     if (u_k != k) { u = enc::SpatialBases(p.y, pca, k); u_k = k; }
     Eigen::MatrixXd uq;
-    contents.component_count = uint32_t(k);
-    contents.bases = QuantizeBases(u, pca, k, delta, &uq);
+    part.component_count = uint32_t(k);
+    part.bases = QuantizeBases(u, pca, k, delta, &uq);
     // Closed loop: coefficients are fitted to the quantized bases, which
     // absorbs most of the bases' quantization error.
     // Normal equations: the quantized bases stay nearly orthonormal, so the
     // K x K system is well conditioned and far cheaper than a QR of 3N x K.
     Eigen::MatrixXd coeff = k ? Eigen::MatrixXd((uq.transpose() * uq).ldlt().solve(uq.transpose() * p.y))
                               : Eigen::MatrixXd(0, m);
-    contents.coefficients = QuantizeCoefficients(coeff, delta);
+    part.coefficients = QuantizeCoefficients(coeff, delta);
     last = EncodeResult();
     last.bytes = enc::WriteStream(contents);
     last.components = uint32_t(k);

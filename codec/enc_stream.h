@@ -1,4 +1,5 @@
-// Serializes an encoded single-pass PCA model into the v1 container.
+// Serializes an encoded model: version 1.0 for one part covering every
+// vertex (single-pass PCA), version 2.0 for parts.
 #pragma once
 #include <string>
 #include <utility>
@@ -8,15 +9,28 @@
 
 namespace mpca::enc {
 
+// Blend weights are stored as integers in steps of 1/255.
+inline constexpr float kWeightStep = 1.0f / 255.0f;
+
+struct PartStream {
+  std::vector<uint32_t> vertices;  // ascending input vertex ids (version 2 only)
+  std::vector<int32_t> weights;    // per vertex, in kWeightStep units, > 0 (version 2 only)
+  uint32_t component_count = 0;
+  bool own_alignment = false;
+  QuantizedArray alignment;        // 12 runs of frame_count when own_alignment
+  QuantizedArray mean;             // 3 runs (x, y, z) of the part's vertex count
+  QuantizedArray bases;            // 3 runs per component of the part's vertex count
+  QuantizedArray coefficients;     // one run per component of frame_count
+};
+
 struct StreamContents {
-  uint32_t vertex_count = 0, frame_count = 0, component_count = 0, triangle_count = 0;
+  uint32_t vertex_count = 0, frame_count = 0, triangle_count = 0;
   float fps = 30.0f;
-  bool aligned = false;
-  std::vector<uint8_t> topology;  // TOPO payload
-  QuantizedArray alignment;       // 12 runs of frame_count (when aligned)
-  QuantizedArray mean;            // 3 runs (x, y, z) of vertex_count
-  QuantizedArray bases;           // 3 runs per component of vertex_count
-  QuantizedArray coefficients;    // one run per component of frame_count
+  bool aligned = false;            // global maps (ALGN)
+  std::vector<uint8_t> topology;   // TOPO payload
+  QuantizedArray alignment;        // 12 runs of frame_count (when aligned)
+  bool multipart = false;          // write version 2 with a part table
+  std::vector<PartStream> parts;   // exactly one when !multipart
   std::vector<std::pair<std::string, std::string>> metadata;
   int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
 };

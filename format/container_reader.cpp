@@ -24,7 +24,7 @@ mpca_status WalkContainer(const uint8_t* data, size_t size, const WalkOptions& o
   v.minor = file.U16();
   if (!file.ok()) return MPCA_ERROR_TRUNCATED;
   if (version) *version = v;
-  if (v.major != kVersionMajor) return MPCA_ERROR_UNSUPPORTED_VERSION;
+  if (v.major < kOldestMajor || v.major > kVersionMajor) return MPCA_ERROR_UNSUPPORTED_VERSION;
 
   bool first = true;
   for (;;) {

@@ -8,8 +8,11 @@ namespace mpca::format {
 // File signature: non-ASCII first byte, CR LF and ^Z catch text-mode and
 // 7-bit transfer damage (the PNG idea).
 inline constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
-inline constexpr uint16_t kVersionMajor = 1;  // incompatible changes
-inline constexpr uint16_t kVersionMinor = 0;  // compatible additions
+// Version 1 holds one PCA over all vertices; version 2 adds parts. Writers
+// use 1.0 when a file has one part, so decoders frozen at 1.0 still read it.
+inline constexpr uint16_t kVersionMajor = 2;  // the newest this library reads and writes
+inline constexpr uint16_t kVersionMinor = 0;
+inline constexpr uint16_t kOldestMajor = 1;
 inline constexpr size_t kFileHeaderSize = 12;  // magic + major + minor
 
 // Chunk framing: type[4] length:u32 flags:u8 payload[length] crc32:u32
@@ -27,12 +30,16 @@ inline constexpr uint32_t kChunkAlignment = FourCC('A', 'L', 'G', 'N');
 inline constexpr uint32_t kChunkMean = FourCC('M', 'E', 'A', 'N');
 inline constexpr uint32_t kChunkBases = FourCC('B', 'A', 'S', 'E');
 inline constexpr uint32_t kChunkCoefficients = FourCC('C', 'O', 'E', 'F');
+inline constexpr uint32_t kChunkParts = FourCC('P', 'A', 'R', 'T');          // v2
+inline constexpr uint32_t kChunkPartAlignment = FourCC('P', 'A', 'L', 'N');  // v2
 inline constexpr uint32_t kChunkMetadata = FourCC('M', 'E', 'T', 'A');
 inline constexpr uint32_t kChunkEnd = FourCC('M', 'E', 'N', 'D');
 
 // HEAD payload (v1.0 writes exactly kHeaderPayloadSize bytes).
 inline constexpr size_t kHeaderPayloadSize = 24;
-inline constexpr uint8_t kMethodPca = 0;           // single-pass PCA
+inline constexpr uint8_t kMethodPca = 0;           // single-pass PCA (version 1)
+inline constexpr uint8_t kMethodParts = 1;         // per-part PCA (version 2)
+inline constexpr uint8_t kPartFlagAligned = 0x01;  // the part has its own maps in PALN
 inline constexpr uint8_t kHeaderFlagAligned = 0x01;  // ALGN chunk present
 
 // TOPO coders.

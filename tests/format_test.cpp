@@ -43,7 +43,7 @@ std::vector<Chunk> Chunks(const std::vector<uint8_t>& file) {
 }
 
 // Rebuilds a file from chunks (valid CRCs); the end chunk is added by Finish.
-std::vector<uint8_t> Build(const std::vector<Chunk>& chunks, uint16_t major = format::kVersionMajor) {
+std::vector<uint8_t> Build(const std::vector<Chunk>& chunks, uint16_t major = 1) {
   format::ContainerWriter w(major, format::kVersionMinor);
   for (const auto& c : chunks)
     if (c.type != format::kChunkEnd) w.AddChunk(c.type, c.flags & format::kChunkFlagCritical, c.payload);
@@ -81,8 +81,8 @@ TEST(Container, LayoutIsAsSpecified) {
   const auto& file = SmallFile();
   ASSERT_GE(file.size(), format::kFileHeaderSize);
   EXPECT_EQ(0, std::memcmp(file.data(), format::kMagic, 8));
-  EXPECT_EQ(file[8] | file[9] << 8, format::kVersionMajor);
-  EXPECT_EQ(file[10] | file[11] << 8, format::kVersionMinor);
+  EXPECT_EQ(file[8] | file[9] << 8, 1);  // one part: written as 1.0 for 1.0 decoders
+  EXPECT_EQ(file[10] | file[11] << 8, 0);
   auto chunks = Chunks(file);
   ASSERT_GE(chunks.size(), 6u);
   EXPECT_EQ(chunks.front().type, format::kChunkHeader);
@@ -158,7 +158,7 @@ TEST(Container, NewerMajorVersionIsRejected) {
 
 TEST(Container, NewerMinorVersionDecodes) {
   std::vector<uint8_t> file = SmallFile();
-  file[10] = uint8_t(format::kVersionMinor + 1);  // the version is outside every CRC
+  file[10] = 7;  // the version is outside every CRC
   EXPECT_EQ(Open(file), MPCA_OK);
 }
 

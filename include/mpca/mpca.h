@@ -81,7 +81,7 @@ typedef struct mpca_info {
   float frames_per_second;
   uint16_t version_major;
   uint16_t version_minor;
-  uint8_t method;           /* 0 = single-pass PCA */
+  uint8_t method;           /* 0 = single-pass PCA, 1 = per-part PCA */
   uint8_t aligned;          /* 1 when frames carry an affine alignment */
 } mpca_info;
 
@@ -96,6 +96,23 @@ MPCA_API mpca_status mpca_decoder_create(const void* data, size_t size,
 MPCA_API void mpca_decoder_destroy(mpca_decoder* decoder);
 
 MPCA_API mpca_status mpca_decoder_info(const mpca_decoder* decoder, mpca_info* out);
+
+typedef struct mpca_part_info {
+  uint32_t vertex_count;        /* including vertices shared with other parts */
+  uint32_t shared_vertex_count; /* vertices blended with another part */
+  uint32_t component_count;     /* k_i */
+  uint8_t own_alignment;        /* 1 when the part has its own affine maps */
+  uint64_t stream_bytes;        /* bytes of the part's tables in the file */
+} mpca_part_info;
+
+/* Describes part `index` (< part_count). */
+MPCA_API mpca_status mpca_decoder_part(const mpca_decoder* decoder, uint32_t index,
+                                       mpca_part_info* out);
+
+/* Copies part `index`'s input vertex ids (ascending) into `vertices`, which
+ * holds `capacity` values (at least the part's vertex_count). */
+MPCA_API mpca_status mpca_decoder_part_vertices(const mpca_decoder* decoder, uint32_t index,
+                                                uint32_t* vertices, size_t capacity);
 
 /* Copies 3 * triangle_count vertex indices (counter-clockwise, as encoded)
  * into `indices`, which holds `capacity` uint32 values. */
