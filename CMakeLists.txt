@@ -57,6 +57,7 @@ add_library(mpca_encoder STATIC
   codec/enc_align.cpp
   codec/enc_pca.cpp
   codec/enc_stream.cpp
+  codec/enc_quantize.cpp
   codec/enc_pca_codec.cpp
   codec/enc_mesh_graph.cpp
   codec/enc_motion_analysis.cpp

@@ -1,0 +1,126 @@
+#include "codec/enc_quantize.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "codec/enc_align.h"
+#include "format/format_shared.h"
+
+namespace mpca::enc {
+
+Prepared Prepare(const Animation& a, bool aligned, double budget) {
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  Prepared p;
+  p.y.resize(Eigen::Index(3) * n, m);
+  if (aligned) {
+    std::vector<AffineMap> maps = FitAlignment(a);
+    // Weights of each column of [L | t]: the energy of the coordinate it
+    // multiplies (aligned frame 0, which is centred), and N for t.
+    double w[4] = {0, 0, 0, double(n)};
+    std::vector<double> aligned0(size_t(3) * n);
+    AffineMap inv0;
+    if (!InvertMap(maps[0], &inv0)) inv0 = IdentityMap();
+    ApplyMap(inv0, a.Frame(0), n, aligned0.data());
+    for (uint32_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) w[c] += aligned0[3 * i + uint32_t(c)] * aligned0[3 * i + uint32_t(c)];
+    const double floor = 1e-12 * (w[0] + w[1] + w[2]) + 1e-30;
+    p.alignment.runs = format::kAlignEntries;
+    p.alignment.run_length = m;
+    p.alignment.steps.resize(format::kAlignEntries);
+    p.alignment.values.resize(size_t(format::kAlignEntries) * m);
+    const double per_entry = kAlignShare * budget / format::kAlignEntries;
+    // L's entries are O(1): a step over 1e-4 could make a planar frame's map
+    // singular after quantization, whatever the budget says.
+    for (int e = 0; e < format::kAlignEntries; ++e) {
+      double step = std::sqrt(12 * per_entry / (m * std::max(w[e % 4], floor)));
+      p.alignment.steps[size_t(e)] = float(e % 4 == 3 ? step : std::min(step, 1e-4));
+    }
+    double gain = 0;
+    std::vector<double> frame(size_t(3) * n);
+    for (uint32_t f = 0; f < m; ++f) {
+      AffineMap dq;
+      for (int e = 0; e < format::kAlignEntries; ++e) {
+        float step = p.alignment.steps[size_t(e)];
+        int32_t q = QuantizeValue(maps[f][size_t(e)], step);
+        p.alignment.values[size_t(e) * m + f] = q;
+        dq[size_t(e)] = Dequantize(q, step);
+      }
+      AffineMap inverse;
+      if (!InvertMap(dq, &inverse)) throw Error(a.source + ": alignment of frame " + std::to_string(f) + " is singular");
+      ApplyMap(inverse, a.Frame(f), n, frame.data());
+      p.y.col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), Eigen::Index(frame.size()));
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) gain += dq[size_t(4 * r + c)] * dq[size_t(4 * r + c)];
+    }
+    p.amplification = std::max(1.0, gain / (3.0 * m));
+  } else {
+    for (uint32_t f = 0; f < m; ++f)
+      p.y.col(f) = Eigen::Map<const Eigen::VectorXf>(a.Frame(f), Eigen::Index(3) * n).cast<double>();
+  }
+  // Mean: quantized first, so the PCA models what the decoder will add to it.
+  Eigen::VectorXd mean = p.y.rowwise().mean();
+  const float step = float(std::sqrt(12 * kMeanShare * budget / (double(m) * 3 * n)));
+  p.mean.runs = 3;
+  p.mean.run_length = n;
+  p.mean.steps.assign(3, step);
+  p.mean.values.resize(size_t(3) * n);
+  Eigen::VectorXd mean_q(mean.size());
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t c = 0; c < 3; ++c) {
+      int32_t q = QuantizeValue(mean(3 * i + c), step);
+      p.mean.values[size_t(c) * n + i] = q;
+      mean_q(3 * i + c) = Dequantize(q, step);
+    }
+  p.y.colwise() -= mean_q;
+  return p;
+}
+
+QuantizedArray QuantizeBases(const Eigen::MatrixXd& u, const GramPca& pca, int k, double delta,
+                             Eigen::MatrixXd* dequantized) {
+  const uint32_t n = uint32_t(u.rows() / 3);
+  QuantizedArray q;
+  q.runs = uint32_t(3 * k);
+  q.run_length = n;
+  q.values.resize(size_t(q.runs) * n);
+  if (dequantized) dequantized->resize(u.rows(), k);
+  for (int j = 0; j < k; ++j) {
+    const float step = float(delta / std::sqrt(pca.energy(j)));
+    for (uint32_t c = 0; c < 3; ++c) {
+      q.steps.push_back(step);
+      for (uint32_t i = 0; i < n; ++i) {
+        int32_t v = QuantizeValue(u(3 * i + c, j), step);
+        q.values[(size_t(3) * j + c) * n + i] = v;
+        if (dequantized) (*dequantized)(3 * i + c, j) = Dequantize(v, step);
+      }
+    }
+  }
+  return q;
+}
+
+QuantizedArray QuantizeCoefficients(const Eigen::MatrixXd& c, double delta) {
+  QuantizedArray q;
+  q.runs = uint32_t(c.rows());
+  q.run_length = uint32_t(c.cols());
+  q.steps.assign(q.runs, float(delta));
+  q.values.resize(size_t(c.size()));
+  for (Eigen::Index j = 0; j < c.rows(); ++j)
+    for (Eigen::Index f = 0; f < c.cols(); ++f)
+      q.values[size_t(j) * q.run_length + size_t(f)] = QuantizeValue(c(j, f), q.steps[size_t(j)]);
+  return q;
+}
+
+double StepFor(double budget, double residual, int k, uint32_t n, uint32_t m) {
+  const double entries = double(k) * (3.0 * n + m);
+  if (k == 0 || budget <= residual) return 0;
+  return std::sqrt(12 * (budget - residual) / entries);
+}
+
+Eigen::MatrixXd FitCoefficients(const Eigen::MatrixXd& bases, const Eigen::MatrixXd& y) {
+  // Normal equations: the quantized bases stay nearly orthonormal, so the
+  // K x K system is well conditioned and far cheaper than a QR of 3N x K.
+  if (bases.cols() == 0) return Eigen::MatrixXd(0, y.cols());
+  return (bases.transpose() * bases).ldlt().solve(bases.transpose() * y);
+}
+
+}  // namespace mpca::enc
