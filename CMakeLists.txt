@@ -59,6 +59,9 @@ add_library(mpca_encoder STATIC
   codec/enc_stream.cpp
   codec/enc_quantize.cpp
   codec/enc_pca_codec.cpp
+  codec/enc_motion_codec.cpp
+  codec/enc_parts.cpp
+  codec/enc_allocation.cpp
   codec/enc_mesh_graph.cpp
   codec/enc_motion_analysis.cpp
   codec/enc_segment.cpp

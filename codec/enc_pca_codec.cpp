@@ -51,7 +51,7 @@ int ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& pca, double b
 
 }  // namespace
 
-EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
+EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   Validate(a);
   if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
   if (o.bases < 0) throw Error("--bases must be positive");

@@ -9,7 +9,7 @@
 
 namespace mpca::enc {
 
-Prepared Prepare(const Animation& a, bool aligned, double budget) {
+Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   Prepared p;
   p.y.resize(Eigen::Index(3) * n, m);
@@ -58,22 +58,29 @@ Prepared Prepare(const Animation& a, bool aligned, double budget) {
     for (uint32_t f = 0; f < m; ++f)
       p.y.col(f) = Eigen::Map<const Eigen::VectorXf>(a.Frame(f), Eigen::Index(3) * n).cast<double>();
   }
-  // Mean: quantized first, so the PCA models what the decoder will add to it.
-  Eigen::VectorXd mean = p.y.rowwise().mean();
+  if (remove_mean) p.mean = RemoveMean(p.y, budget);
+  return p;
+}
+
+QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget) {
+  // Quantized first, so the PCA models what the decoder will add to it.
+  const uint32_t n = uint32_t(y.rows() / 3), m = uint32_t(y.cols());
+  Eigen::VectorXd mean = y.rowwise().mean();
   const float step = float(std::sqrt(12 * kMeanShare * budget / (double(m) * 3 * n)));
-  p.mean.runs = 3;
-  p.mean.run_length = n;
-  p.mean.steps.assign(3, step);
-  p.mean.values.resize(size_t(3) * n);
+  QuantizedArray q;
+  q.runs = 3;
+  q.run_length = n;
+  q.steps.assign(3, step);
+  q.values.resize(size_t(3) * n);
   Eigen::VectorXd mean_q(mean.size());
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t c = 0; c < 3; ++c) {
-      int32_t q = QuantizeValue(mean(3 * i + c), step);
-      p.mean.values[size_t(c) * n + i] = q;
-      mean_q(3 * i + c) = Dequantize(q, step);
+      int32_t v = QuantizeValue(mean(3 * i + c), step);
+      q.values[size_t(c) * n + i] = v;
+      mean_q(3 * i + c) = Dequantize(v, step);
     }
-  p.y.colwise() -= mean_q;
-  return p;
+  y.colwise() -= mean_q;
+  return q;
 }
 
 QuantizedArray QuantizeBases(const Eigen::MatrixXd& u, const GramPca& pca, int k, double delta,

@@ -22,9 +22,13 @@ struct Prepared {
   double amplification = 1;    // mean squared gain of the decoder's linear maps
 };
 
-// Aligns (when asked), quantizes the maps and the mean with shares of
-// `budget`, and returns the data the PCA models.
-Prepared Prepare(const Animation& animation, bool aligned, double budget);
+// Aligns (when asked), quantizes the maps and (unless !remove_mean) the
+// mean with shares of `budget`, and returns the data the PCA models.
+Prepared Prepare(const Animation& animation, bool aligned, double budget, bool remove_mean = true);
+
+// Quantizes the mean of y's columns with a share of `budget` and subtracts
+// the quantized mean from y.
+QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget);
 
 // Bases in the stream's planar layout, component j with step delta / sigma_j
 // so that each component adds the same distortion per unit step.

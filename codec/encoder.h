@@ -7,33 +7,56 @@
 #include <vector>
 
 #include "codec/animation.h"
+#include "codec/enc_motion_analysis.h"
 #include "codec/metrics.h"
 
 namespace mpca {
+
+enum class Method {
+  kPca,     // single-pass PCA of the whole mesh (Alexa & Mueller 2000)
+  kMotion,  // motion-based decomposition, per-part PCA (Lee et al. 2005)
+};
 
 struct EncodeOptions {
   // KG error target in percent. 0.5 % is the default: the middle of the
   // rate-distortion sweep, and below what is visible on a moving character.
   double target_error = 0.5;
-  int bases = 0;            // 0 = choose K for the least rate at the target
+  int bases = 0;            // pca: 0 = choose K for the least rate at the target
   bool align = true;        // per-frame affine alignment to the first frame
+  Method method = Method::kMotion;
+  int passes = 3;           // motion: 2 = components + growing, 3 = also split large parts
+  int overlap = 1;          // motion: rings of shared, blended vertices on part borders
+  bool part_alignment = true;  // motion: give parts their own alignment where it measures smaller
+  enc::MotionOptions motion;
   int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
   std::string source_name;  // written to metadata (a base name, not a path)
   std::function<void(const std::string&)> progress;  // stage messages, may be empty
 };
 
+struct PartReport {
+  uint32_t vertices = 0, shared = 0, components = 0;
+  double kg_percent = 0;  // over the part's own vertices
+};
+
 struct EncodeResult {
   std::vector<uint8_t> bytes;
-  uint32_t components = 0;
+  Method method = Method::kPca;
+  uint32_t components = 0;    // sum over parts
   bool aligned = false;
   bool target_met = false;
   int attempts = 0;           // encode-decode-measure rounds
   ErrorReport error;          // measured on the decoded file
   size_t topology_bytes = 0;
   uint8_t topology_coder = 0;
+  std::vector<PartReport> parts;
 };
 
 // Throws Error on invalid input (see Validate).
 EncodeResult Encode(const Animation& animation, const EncodeOptions& options);
+
+// The single-pass and per-part encoders; Encode picks by options.method and
+// keeps the smaller file when the decomposition does not pay.
+EncodeResult EncodePca(const Animation& animation, const EncodeOptions& options);
+EncodeResult EncodeMotion(const Animation& animation, const EncodeOptions& options);
 
 }  // namespace mpca

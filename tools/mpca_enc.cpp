@@ -28,6 +28,24 @@ int main(int argc, char** argv) {
   app.add_option("--clip", clip, "glTF animation clip, by name or index (default 0)");
   app.add_option("--topology", topology, "OBJ with the faces of a PC2 input (default: the .obj beside it)");
   app.add_flag("--no-align", no_align, "no per-frame affine alignment");
+  std::string method = "motion";
+  EncodeOptions defaults;
+  int passes = defaults.passes, overlap = defaults.overlap;
+  enc::MotionOptions motion;
+  app.add_option("--method", method, "pca: single-pass PCA; motion: motion-based parts, each with its own PCA (default)")
+      ->check(CLI::IsMember({"pca", "motion"}));
+  app.add_option("--passes", passes, "motion: 2 = components and region growing, 3 = also split large parts (default 3)")
+      ->check(CLI::Range(1, 3));
+  app.add_option("--overlap", overlap, "motion: rings of shared, blended vertices on part borders (default 1)")
+      ->check(CLI::Range(0, 8));
+  app.add_option("--complexity-threshold", motion.complexity_threshold,
+                 "motion: delta_c, eigenvector motion range counted as needed, fraction of the bbox diagonal (default 0.01)");
+  app.add_option("--correlation-threshold", motion.correlation_threshold, "motion: lambda_c of Eq. 4 (default 0.9)");
+  app.add_option("--epsilon", motion.epsilon, "motion: epsilon of Eq. 5 (default 0.5)");
+  app.add_option("--grow-threshold", motion.grow_threshold, "motion: similarity to join a growing part (default 0.8)");
+  app.add_option("--merge-threshold", motion.merge_threshold, "motion: similarity to merge a fragment into a neighbour (default 0.5)");
+  app.add_option("--min-part", motion.min_part_fraction, "motion: parts under this share of the vertices are fragments (default 0.02)");
+  app.add_option("--split-fraction", motion.split_fraction, "motion: third pass splits parts over this share (default 0.3)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -63,6 +81,10 @@ int main(int argc, char** argv) {
     options.target_error = target;
     options.bases = bases;
     options.align = !no_align;
+    options.method = method == "pca" ? Method::kPca : Method::kMotion;
+    options.passes = passes;
+    options.overlap = overlap;
+    options.motion = motion;
     options.zstd_level = level;
     options.source_name = std::filesystem::path(input).filename().string();
     if (progress.enabled()) options.progress = [&](const std::string& s) { progress(s); };

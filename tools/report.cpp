@@ -22,6 +22,8 @@ nlohmann::json ToJson(const EncodeSummary& s) {
   j["ratio_to_float32"] = RawBytes(s) / double(r.bytes.size());
   j["bpvf"] = Bpvf(r.bytes.size(), s.vertices, s.frames);
   j["components"] = r.components;
+  j["method"] = r.method == Method::kPca ? "pca" : "motion";
+  j["parts"] = r.parts.empty() ? 1 : r.parts.size();
   j["aligned"] = r.aligned;
   j["target_kg_percent"] = s.target_error;
   j["kg_percent"] = r.error.kg_percent;
@@ -40,11 +42,12 @@ std::string ToText(const EncodeSummary& s) {
                 "%s -> %s\n"
                 "  vertices %u, frames %u, triangles %u\n"
                 "  bytes %zu (connectivity %zu), ratio to float32 %.2f:1, %.3f bpvf\n"
-                "  K %u bases%s, KG error %.4f %% (target %g %%%s), max error %.3g (%.3g of bbox diagonal)\n"
+                "  %s, %zu part%s, K %u bases%s, KG error %.4f %% (target %g %%%s), max error %.3g (%.3g of bbox diagonal)\n"
                 "  %.3f s, %d encode-decode round%s\n",
                 s.input.c_str(), s.output.c_str(), s.vertices, s.frames, s.triangles, r.bytes.size(),
                 r.topology_bytes, RawBytes(s) / double(r.bytes.size()), Bpvf(r.bytes.size(), s.vertices, s.frames),
-                r.components, r.aligned ? ", aligned" : "", r.error.kg_percent, s.target_error,
+                r.method == Method::kPca ? "pca" : "motion", r.parts.empty() ? size_t(1) : r.parts.size(),
+                r.parts.size() > 1 ? "s" : "", r.components, r.aligned ? ", aligned" : "", r.error.kg_percent, s.target_error,
                 r.target_met ? ", met" : ", NOT MET", r.error.max_error, r.error.max_error_ratio, s.seconds,
                 r.attempts, r.attempts == 1 ? "" : "s");
   return buf;
