@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
+#include <algorithm>
 #include <zstd.h>
 
 #include "format/format_shared.h"
@@ -46,21 +46,21 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
 }
 
 double Entropy(const std::vector<int32_t>& residuals) {
-  // Small residuals (nearly all of them) in a flat table; the rare large
-  // ones in a map.
-  constexpr int32_t kFlat = 1 << 15;
-  std::vector<uint32_t> flat(2 * kFlat, 0);
-  std::unordered_map<int32_t, uint32_t> rare;
-  for (int32_t v : residuals) {
-    if (v > -kFlat && v < kFlat) ++flat[size_t(v + kFlat)];
-    else ++rare[v];
-  }
+  // Count runs of equal values in a sorted copy: O(n log n) with no table
+  // to clear, which matters for the many short arrays of the allocation.
+  std::vector<int32_t> sorted = residuals;
+  std::sort(sorted.begin(), sorted.end());
   double bits = 0;
-  size_t symbols = rare.size();
-  const double n = double(residuals.size());
-  for (uint32_t count : flat)
-    if (count) { bits -= count * std::log2(count / n); ++symbols; }
-  for (const auto& [value, count] : rare) bits -= count * std::log2(count / n);
+  size_t symbols = 0;
+  const double n = double(sorted.size());
+  for (size_t i = 0; i < sorted.size();) {
+    size_t j = i + 1;
+    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+    const double count = double(j - i);
+    bits -= count * std::log2(count / n);
+    ++symbols;
+    i = j;
+  }
   return bits + 16.0 * double(symbols);  // a rough price for the symbol table
 }
 

@@ -1,5 +1,6 @@
-// PCA of a 3N x M data matrix through its M x M Gram matrix: cost
-// O(3N M^2 + M^3) and memory O(M^2), never a 3N x 3N covariance.
+// PCA of a 3N x M data matrix through its Gram matrix on the smaller side:
+// Y^T Y (M x M) when 3N >= M, cost O(3N M^2 + M^3); Y Y^T only when it is the
+// smaller one. Never a 3N x 3N matrix larger than M x M.
 #pragma once
 #include <Eigen/Core>
 
@@ -7,7 +8,7 @@ namespace mpca::enc {
 
 struct GramPca {
   Eigen::VectorXd energy;   // eigenvalues of Y^T Y (squared singular values), descending
-  Eigen::MatrixXd time;     // matching unit eigenvectors, M x M, one per column
+  Eigen::MatrixXd time;     // matching unit time vectors, M x min(3N, M), one per column
   int rank = 0;             // components with non-negligible energy
 
   // Squared Frobenius norm left after keeping k components.

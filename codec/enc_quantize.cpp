@@ -8,6 +8,12 @@
 #include "format/format_shared.h"
 
 namespace mpca::enc {
+namespace {
+double Determinant(const AffineMap& m) {
+  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[1] * (m[4] * m[10] - m[6] * m[8]) +
+         m[2] * (m[4] * m[9] - m[5] * m[8]);
+}
+}  // namespace
 
 Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
@@ -30,22 +36,33 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
     p.alignment.steps.resize(format::kAlignEntries);
     p.alignment.values.resize(size_t(format::kAlignEntries) * m);
     const double per_entry = kAlignShare * budget / format::kAlignEntries;
-    // L's entries are O(1): a step over 1e-4 could make a planar frame's map
-    // singular after quantization, whatever the budget says.
-    for (int e = 0; e < format::kAlignEntries; ++e) {
-      double step = std::sqrt(12 * per_entry / (m * std::max(w[e % 4], floor)));
-      p.alignment.steps[size_t(e)] = float(e % 4 == 3 ? step : std::min(step, 1e-4));
+    // Steps from the budget, except that L's entries (which are O(1)) are
+    // refined further wherever quantization would change a frame's volume
+    // by over 10 %: a planar frame's map has almost no weight on one column
+    // and would otherwise come out singular.
+    std::vector<AffineMap> quantized(m);
+    for (double cap = 1e-2;; cap *= 0.25) {
+      for (int e = 0; e < format::kAlignEntries; ++e) {
+        double step = std::sqrt(12 * per_entry / (m * std::max(w[e % 4], floor)));
+        p.alignment.steps[size_t(e)] = float(e % 4 == 3 ? step : std::min(step, cap));
+      }
+      bool ok = true;
+      for (uint32_t f = 0; f < m && ok; ++f) {
+        for (int e = 0; e < format::kAlignEntries; ++e) {
+          const float step = p.alignment.steps[size_t(e)];
+          const int32_t q = QuantizeValue(maps[f][size_t(e)], step);
+          p.alignment.values[size_t(e) * m + f] = q;
+          quantized[f][size_t(e)] = Dequantize(q, step);
+        }
+        const double before = Determinant(maps[f]), after = Determinant(quantized[f]);
+        ok = std::abs(after - before) <= 0.1 * std::abs(before);
+      }
+      if (ok || cap < 1e-7) break;
     }
     double gain = 0;
     std::vector<double> frame(size_t(3) * n);
     for (uint32_t f = 0; f < m; ++f) {
-      AffineMap dq;
-      for (int e = 0; e < format::kAlignEntries; ++e) {
-        float step = p.alignment.steps[size_t(e)];
-        int32_t q = QuantizeValue(maps[f][size_t(e)], step);
-        p.alignment.values[size_t(e) * m + f] = q;
-        dq[size_t(e)] = Dequantize(q, step);
-      }
+      const AffineMap& dq = quantized[f];
       AffineMap inverse;
       if (!InvertMap(dq, &inverse)) throw Error(a.source + ": alignment of frame " + std::to_string(f) + " is singular");
       ApplyMap(inverse, a.Frame(f), n, frame.data());

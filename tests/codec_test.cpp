@@ -172,6 +172,16 @@ TEST(Codec, InvalidInputIsRefusedWithItsReason) {
   EXPECT_THROW(Encode(b, {}), Error);
 }
 
+TEST(GramPca, WideDataUsesTheSmallerSide) {
+  Eigen::MatrixXd y = Eigen::MatrixXd::Random(9, 40);  // fewer coordinates than frames
+  enc::GramPca pca = enc::ComputeGramPca(y);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(y);
+  ASSERT_EQ(pca.rank, 9);
+  for (int j = 0; j < 9; ++j) EXPECT_NEAR(std::sqrt(pca.energy(j)), svd.singularValues()(j), 1e-9);
+  Eigen::MatrixXd u = enc::SpatialBases(y, pca, 9);
+  EXPECT_LT((u * u.transpose() * y - y).norm(), 1e-9);  // a complete basis reconstructs Y
+}
+
 TEST(GramPca, MatchesTheSingularValuesOfTheData) {
   Eigen::MatrixXd y = Eigen::MatrixXd::Random(300, 12);
   enc::GramPca pca = enc::ComputeGramPca(y);
