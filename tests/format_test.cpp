@@ -62,6 +62,7 @@ const std::vector<uint8_t>& SmallFile() {
   static const std::vector<uint8_t> bytes = [] {
     EncodeOptions o;
     o.source_name = "creature";
+    o.method = Method::kPca;  // a version 1.0 file
     return Encode(test::SmallCreature(), o).bytes;
   }();
   return bytes;
@@ -228,23 +229,39 @@ TEST(Container, PayloadParsersSurviveBitFlipsWithoutCrc) {
   EXPECT_GT(refused, 0u);
 }
 
-TEST(Golden, EncoderOutputIsByteExact) {
-  // Regenerate only on purpose: MPCA_UPDATE_GOLDEN=1 ctest -R Golden
-  const fs::path golden = fs::path(MPCA_SOURCE_DIR) / "corpus/conformance/creature-v1.0.mpca";
-  if (std::getenv("MPCA_UPDATE_GOLDEN")) io::WriteFileAtomically(golden.string(), SmallFile());
+// The encoder's output for each method, pinned byte for byte. Regenerate
+// only on purpose, and say why in the commit:
+//   MPCA_UPDATE_GOLDEN=1 build/tests/format_test --gtest_filter=Golden.*
+class Golden : public ::testing::TestWithParam<Method> {};
+
+TEST_P(Golden, EncoderOutputIsByteExact) {
+  const bool pca = GetParam() == Method::kPca;
+  const fs::path golden = fs::path(MPCA_SOURCE_DIR) / (pca ? "corpus/golden/creature-pca.mpca" : "corpus/golden/creature-motion.mpca");
+  EncodeOptions o;
+  o.source_name = "creature";
+  o.method = GetParam();
+  const std::vector<uint8_t> bytes = Encode(pca ? test::SmallCreature() : test::MediumCreature(), o).bytes;
+  if (std::getenv("MPCA_UPDATE_GOLDEN")) {
+    fs::create_directories(golden.parent_path());
+    io::WriteFileAtomically(golden.string(), bytes);
+  }
   ASSERT_TRUE(fs::exists(golden)) << golden;
-  EXPECT_TRUE(io::ReadFileBytes(golden.string()) == SmallFile())
+  EXPECT_TRUE(io::ReadFileBytes(golden.string()) == bytes)
       << "the encoder's output changed: if intended, regenerate with MPCA_UPDATE_GOLDEN=1";
 }
+INSTANTIATE_TEST_SUITE_P(Methods, Golden, ::testing::Values(Method::kPca, Method::kMotion),
+                         [](const auto& info) { return std::string(info.param == Method::kPca ? "pca" : "motion"); });
 
-TEST(Golden, ReleasedFilesKeepDecoding) {
-  // Every file in corpus/conformance/ decodes and meets the target it was
-  // written for against the generator's animation.
+TEST(Conformance, ReleasedFilesKeepDecoding) {
+  // Every file in corpus/conformance/ (written by a released encoder and
+  // never regenerated) decodes and meets the target it was written for
+  // against the generator's animation.
   const fs::path dir = fs::path(MPCA_SOURCE_DIR) / "corpus/conformance";
-  Animation original = test::SmallCreature();
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".mpca") continue;
+    const bool medium = entry.path().filename().string().find("medium") != std::string::npos;
+    const Animation original = medium ? test::MediumCreature() : test::SmallCreature();
     Animation decoded = DecodeAnimation(io::ReadFileBytes(entry.path().string()), entry.path().string());
     ASSERT_EQ(decoded.vertex_count, original.vertex_count);
     ASSERT_EQ(decoded.frame_count, original.frame_count);
@@ -252,5 +269,5 @@ TEST(Golden, ReleasedFilesKeepDecoding) {
     EXPECT_EQ(enc::CanonicalTriangles(decoded.triangles), enc::CanonicalTriangles(original.triangles));
     ++checked;
   }
-  EXPECT_GE(checked, 1);
+  EXPECT_GE(checked, 2);
 }

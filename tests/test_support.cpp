@@ -46,6 +46,14 @@ Animation SmallCreature() {
   return corpus::GenerateCreature(o);
 }
 
+Animation MediumCreature() {
+  corpus::CreatureOptions o;
+  o.rings = 48;
+  o.sides = 16;
+  o.frames = 120;
+  return corpus::GenerateCreature(o);
+}
+
 std::vector<std::string> CorpusEntries() {
   std::vector<std::string> names;
   if (SharedCorpus().empty()) return names;

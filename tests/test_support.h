@@ -15,8 +15,11 @@ std::string SharedCorpus();
 // A fresh empty directory under the system temp folder, removed at exit.
 std::string TempDir(const std::string& name);
 
-// The small generated animation used by format and golden tests.
+// The small generated animation used by format and golden tests (one
+// part pays there: it codes as version 1.0).
 Animation SmallCreature();
+// The demo's creature, large enough for parts to pay (version 2.0).
+Animation MediumCreature();
 
 // Names of the corpus entries in manifest.json (empty without the corpus).
 std::vector<std::string> CorpusEntries();

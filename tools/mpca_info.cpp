@@ -2,6 +2,7 @@
 // and CRC state, metadata, and whether the whole file decodes.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -93,7 +94,28 @@ int main(int argc, char** argv) {
       j["fps"] = info.frames_per_second;
       j["components"] = info.component_count;
       j["parts"] = info.part_count;
-      j["method"] = info.method == format::kMethodPca ? "pca" : "unknown";
+      j["method"] = info.method == format::kMethodPca ? "pca" : info.method == format::kMethodParts ? "parts" : "unknown";
+      // Per-part errors are measured by the encoder and kept in metadata.
+      std::vector<double> part_errors;
+      if (meta.contains("part_kg_percent")) {
+        std::string list = meta["part_kg_percent"].get<std::string>();
+        for (size_t at = 0; at < list.size();) {
+          size_t comma = list.find(',', at);
+          part_errors.push_back(std::atof(list.substr(at, comma - at).c_str()));
+          at = comma == std::string::npos ? list.size() : comma + 1;
+        }
+      }
+      nlohmann::json parts = nlohmann::json::array();
+      for (uint32_t p = 0; p < info.part_count; ++p) {
+        mpca_part_info part;
+        mpca_decoder_part(decoder.get(), p, &part);
+        nlohmann::json row = {{"vertices", part.vertex_count}, {"shared", part.shared_vertex_count},
+                              {"components", part.component_count}, {"own_alignment", part.own_alignment != 0},
+                              {"bytes", part.stream_bytes}};
+        if (p < part_errors.size()) row["kg_percent"] = part_errors[p];
+        parts.push_back(row);
+      }
+      j["part_table"] = parts;
       j["aligned"] = info.aligned != 0;
       j["bpvf"] = 8.0 * double(bytes.size()) / (double(info.vertex_count) * info.frame_count);
     }
@@ -113,7 +135,19 @@ int main(int argc, char** argv) {
         std::printf("  %-5s %10zu %10zu %-9s %s\n", c["type"].get<std::string>().c_str(), c["offset"].get<size_t>(),
                     c["chunk_bytes"].get<size_t>(), c["critical"].get<bool>() ? "critical" : "ancillary",
                     c["crc_ok"].get<bool>() ? "ok" : "MISMATCH");
-      for (auto& [k, v] : meta.items()) std::printf("  %s: %s\n", k.c_str(), v.get<std::string>().c_str());
+      if (decoder && j["part_table"].size() > 1) {
+        std::printf("  %-5s %9s %8s %4s %6s %10s %9s\n", "part", "vertices", "shared", "k", "align", "bytes", "KG %");
+        size_t index = 0;
+        for (const auto& p : j["part_table"]) {
+          std::printf("  %-5zu %9u %8u %4u %6s %10llu", index++, p["vertices"].get<uint32_t>(), p["shared"].get<uint32_t>(),
+                      p["components"].get<uint32_t>(), p["own_alignment"].get<bool>() ? "own" : "global",
+                      (unsigned long long)p["bytes"].get<uint64_t>());
+          if (p.contains("kg_percent")) std::printf(" %9.4f", p["kg_percent"].get<double>());
+          std::printf("\n");
+        }
+      }
+      for (auto& [k, v] : meta.items())
+        if (k != "part_kg_percent") std::printf("  %s: %s\n", k.c_str(), v.get<std::string>().c_str());
     }
     return decode == MPCA_OK ? 0 : 1;
   });
