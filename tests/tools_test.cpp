@@ -1,6 +1,7 @@
 // The command-line tools as a user runs them: exit codes, one-line errors,
 // no partial outputs, inputs never overwritten.
 #include <array>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -125,7 +126,7 @@ TEST(Tools, InputsAreNeverOverwritten) {
 }
 
 TEST(Tools, HelpIsAvailable) {
-  for (const char* tool : {"mpca-enc", "mpca-dec", "mpca-info", "mpca-gen"}) {
+  for (const char* tool : {"mpca-enc", "mpca-dec", "mpca-info", "mpca-gen", "mpca-seg"}) {
     ToolRun r = Tool(std::string(tool) + " --help");
     EXPECT_EQ(r.exit_code, 0) << tool;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << tool;
@@ -138,4 +139,35 @@ TEST(Tools, DemoRunsWithoutInput) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("bpvf"), std::string::npos);
   EXPECT_NE(r.out.find("KG error"), std::string::npos);
+}
+
+TEST(Tools, SegWritesPartsMeshesAndPictures) {
+  const std::string dir = test::TempDir("seg");
+  Animation a = test::MediumCreature();
+  io::WritePc2(dir + "/c.pc2", a);
+  io::WriteObjFrame(dir + "/c.obj", a, 0);
+  // Ground truth: the body is one part, the ball another (unused vertex with the body).
+  std::string labels;
+  for (uint32_t v = 0; v < a.vertex_count; ++v) labels += (v >= 48 * 16 && v + 1 < a.vertex_count ? "1\n" : "0\n");
+  std::ofstream(dir + "/c.labels") << labels;
+  ToolRun r = Tool("mpca-seg " + dir + "/c.pc2 -o " + dir + "/out --json --size 128 --labels " + dir + "/c.labels");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["parts"].get<uint32_t>(), 2u);
+  EXPECT_GT(j["nmi"].get<double>(), 0.3);
+  std::ifstream ids(dir + "/out/parts.txt");
+  size_t lines = 0;
+  for (std::string line; std::getline(ids, line);) ++lines;
+  EXPECT_EQ(lines, a.vertex_count);  // one id per input vertex, in input order
+  for (const char* png : {"parts-front.png", "parts-side.png", "complexity.png", "similarity.png"}) {
+    std::vector<uint8_t> bytes = io::ReadFileBytes(dir + "/out/" + png);
+    ASSERT_GT(bytes.size(), 8u) << png;
+    EXPECT_EQ(0, std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8)) << png;
+  }
+  std::vector<uint8_t> glb = io::ReadFileBytes(dir + "/out/parts.glb");
+  ASSERT_GT(glb.size(), 20u);
+  EXPECT_EQ(0, std::memcmp(glb.data(), "glTF", 4));
+  EXPECT_NE(std::string(glb.begin(), glb.end()).find("COLOR_0"), std::string::npos);
+  std::vector<uint8_t> ply = io::ReadFileBytes(dir + "/out/parts.ply");
+  EXPECT_NE(std::string(ply.begin(), ply.end()).find("element vertex " + std::to_string(a.vertex_count)), std::string::npos);
 }

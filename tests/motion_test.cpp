@@ -1,0 +1,171 @@
+// The motion-based decomposition and the per-part codec: parts follow the
+// motion, files decode to the target with vertex order kept, shared
+// border vertices are no worse than the rest, and decomposition pays where
+// the motion is articulated.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "codec/decode_animation.h"
+#include "codec/enc_mesh_graph.h"
+#include "codec/enc_segment.h"
+#include "codec/enc_topology.h"
+#include "codec/encoder.h"
+#include "codec/partition_metrics.h"
+#include "io/input.h"
+#include "mpca/mpca.h"
+#include "tests/test_support.h"
+
+namespace fs = std::filesystem;
+using namespace mpca;
+
+namespace {
+
+std::string EntryPc2(const std::string& name) { return test::SharedCorpus() + "/" + name + "/" + name + ".pc2"; }
+
+// Max vertex error over shared (multi-part) vertices and over the others.
+std::pair<double, double> SeamErrors(const Animation& a, const std::vector<uint8_t>& bytes) {
+  mpca_decoder* d = nullptr;
+  EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  std::vector<int> count(a.vertex_count, 0);
+  for (uint32_t p = 0; p < info.part_count; ++p) {
+    mpca_part_info part;
+    mpca_decoder_part(d, p, &part);
+    std::vector<uint32_t> ids(part.vertex_count);
+    mpca_decoder_part_vertices(d, p, ids.data(), ids.size());
+    for (uint32_t v : ids) ++count[v];
+  }
+  mpca_decoder_destroy(d);
+  Animation decoded = DecodeAnimation(bytes, "seams");
+  double shared = 0, other = 0;
+  for (uint32_t f = 0; f < a.frame_count; ++f)
+    for (uint32_t v = 0; v < a.vertex_count; ++v) {
+      const float* p = a.Frame(f) + 3 * v;
+      const float* q = decoded.Frame(f) + 3 * v;
+      const double e = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+      (count[v] > 1 ? shared : other) = std::max(count[v] > 1 ? shared : other, e);
+    }
+  return {shared, other};
+}
+
+}  // namespace
+
+TEST(PartitionMetrics, KnownValues) {
+  std::vector<uint32_t> a = {0, 0, 0, 1, 1, 1, 2, 2, 2};
+  std::vector<uint32_t> relabelled = {5, 5, 5, 3, 3, 3, 9, 9, 9};
+  EXPECT_DOUBLE_EQ(AdjustedRandIndex(a, relabelled), 1.0);
+  EXPECT_NEAR(NormalizedMutualInformation(a, relabelled), 1.0, 1e-12);
+  std::vector<uint32_t> crossed = {0, 1, 2, 0, 1, 2, 0, 1, 2};  // independent of a
+  EXPECT_LT(AdjustedRandIndex(a, crossed), 0.0);
+  EXPECT_NEAR(NormalizedMutualInformation(a, crossed), 0.0, 1e-12);
+  // One vertex moved: high but not perfect (value from the ARI formula by hand: 0.6).
+  std::vector<uint32_t> moved = {0, 0, 1, 1, 1, 1, 2, 2, 2};
+  EXPECT_NEAR(AdjustedRandIndex(a, moved), 0.6, 0.05);
+}
+
+TEST(Segmentation, ComponentsNeverShareAPart) {
+  Animation a = test::MediumCreature();
+  enc::MeshGraph g = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+  ASSERT_GE(g.component_count, 2u);  // body and ball (and one unused vertex)
+  enc::Segmentation s = enc::Segment(a, g, {}, 3);
+  EXPECT_GE(s.part_count, 2u);
+  // The body's and the ball's vertices (all faces' vertices) are in different parts.
+  const uint32_t body_vertex = 0, ball_vertex = a.vertex_count - 3;
+  EXPECT_NE(g.component[g.group_of[body_vertex]], g.component[g.group_of[ball_vertex]]);
+  EXPECT_NE(s.part_of_vertex[body_vertex], s.part_of_vertex[ball_vertex]);
+  EXPECT_EQ(s.part_of_vertex.size(), a.vertex_count);
+}
+
+TEST(Segmentation, WeldingJoinsSplitVertices) {
+  Animation a = test::SmallCreature();
+  // Split vertex 0 into a duplicate that faces use instead of the original.
+  Animation split = a;
+  split.vertex_count += 1;
+  split.positions.clear();
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    split.positions.insert(split.positions.end(), a.Frame(f), a.Frame(f) + 3 * a.vertex_count);
+    split.positions.insert(split.positions.end(), a.Frame(f), a.Frame(f) + 3);
+  }
+  for (size_t t = 0; t < 6; ++t)
+    if (split.triangles[t] == 0) split.triangles[t] = a.vertex_count;
+  enc::MeshGraph g = enc::BuildMeshGraph(split, 1e-6);
+  EXPECT_EQ(g.group_of[0], g.group_of[a.vertex_count]);
+  EXPECT_EQ(g.group_count(), size_t(a.vertex_count));
+}
+
+TEST(MotionCodec, RoundTripMeetsTargetAndKeepsOrder) {
+  Animation a = test::MediumCreature();
+  for (double target : {0.5, 0.1}) {
+    EncodeOptions o;
+    o.target_error = target;
+    EncodeResult r = EncodeMotion(a, o);
+    ASSERT_EQ(r.method, Method::kMotion);
+    ASSERT_GE(r.parts.size(), 2u);
+    EXPECT_EQ(r.bytes[8], 2);  // version 2.0
+    Animation d = DecodeAnimation(r.bytes, "motion");
+    EXPECT_LE(MeasureError(a, d.positions.data()).kg_percent, target);
+    EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));
+  }
+}
+
+TEST(MotionCodec, PartsDecodeFramesIndependently) {
+  Animation a = test::MediumCreature();
+  EncodeResult r = EncodeMotion(a, {});
+  Animation all = DecodeAnimation(r.bytes, "all");
+  Animation one = DecodeAnimation(r.bytes, "one", 77, 1);
+  for (size_t i = 0; i < size_t(3) * a.vertex_count; ++i) ASSERT_EQ(one.positions[i], all.Frame(77)[i]);
+}
+
+TEST(MotionCodec, FallsBackToOnePartWhereDecompositionDoesNotPay) {
+  Animation a = test::SmallCreature();  // too small for parts to pay
+  EncodeResult r = Encode(a, {});
+  EncodeOptions pca;
+  pca.method = Method::kPca;
+  EXPECT_LE(r.bytes.size(), Encode(a, pca).bytes.size());
+}
+
+class MotionCorpus : public ::testing::TestWithParam<std::string> {};
+
+// The seed paper's claim, and ours: at equal error, motion files are at
+// least 35 % smaller than single-pass PCA on articulated characters.
+TEST_P(MotionCorpus, AtLeast35PercentSmallerThanSinglePassPca) {
+  MPCA_REQUIRE_CORPUS();
+  Animation a = io::ReadAnimation(EntryPc2(GetParam()), {});
+  for (double target : {0.5, 0.1}) {
+    EncodeOptions o;
+    o.target_error = target;
+    EncodeResult motion = Encode(a, o);
+    o.method = Method::kPca;
+    EncodeResult pca = Encode(a, o);
+    ASSERT_TRUE(motion.target_met && pca.target_met);
+    const double ratio = double(motion.bytes.size()) / double(pca.bytes.size());
+    std::printf("[ motion ] %-16s target %.1f%%: motion %zu bytes (%zu parts), pca %zu bytes, ratio %.3f\n",
+                GetParam().c_str(), target, motion.bytes.size(), motion.parts.size(), pca.bytes.size(), ratio);
+    EXPECT_LE(ratio, 0.65) << GetParam() << " at " << target << " %";
+    // Seams: shared vertices are no worse than the rest.
+    if (motion.method == Method::kMotion) {
+      auto [shared, other] = SeamErrors(a, motion.bytes);
+      std::printf("[ seams  ] %-16s target %.1f%%: max error shared %.4g, elsewhere %.4g, ratio %.2f\n",
+                  GetParam().c_str(), target, shared, other, other > 0 ? shared / other : 0.0);
+      EXPECT_LE(shared, 1.5 * other);
+    }
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Articulated, MotionCorpus, ::testing::Values("chickenCrossing", "CesiumMan"));
+
+TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
+  MPCA_REQUIRE_CORPUS();
+  Animation a = io::ReadAnimation(EntryPc2("walker"), {});
+  std::ifstream in(test::SharedCorpus() + "/walker/walker.labels");
+  std::vector<uint32_t> labels;
+  for (long v; in >> v;) labels.push_back(uint32_t(v));
+  ASSERT_EQ(labels.size(), a.vertex_count);
+  enc::MeshGraph g = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+  enc::Segmentation s = enc::Segment(a, g, {}, 3);
+  const double ari = AdjustedRandIndex(labels, s.part_of_vertex);
+  const double nmi = NormalizedMutualInformation(labels, s.part_of_vertex);
+  std::printf("[ walker ] %u parts, ARI %.3f, NMI %.3f\n", s.part_count, ari, nmi);
+  EXPECT_GE(ari, 0.6);
+}

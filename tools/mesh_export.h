@@ -1,0 +1,16 @@
+// A mesh with per-vertex colours as PLY (vertex colours) and as a glTF
+// binary (COLOR_0), for viewing a decomposition in any mesh viewer.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "tools/render.h"
+
+namespace mpca::tools {
+
+void WriteColouredPly(const std::string& path, const std::vector<float>& positions,
+                      const std::vector<uint32_t>& triangles, const std::vector<Rgb>& colours);
+void WriteColouredGlb(const std::string& path, const std::vector<float>& positions,
+                      const std::vector<uint32_t>& triangles, const std::vector<Rgb>& colours);
+
+}  // namespace mpca::tools

@@ -1,0 +1,136 @@
+// mpca-seg: the motion-based decomposition of an animation, as files and
+// pictures: part ids per vertex, the coloured mesh (.ply, .glb), two views
+// of the parts, and heat maps of motion complexity and similarity.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "codec/enc_mesh_graph.h"
+#include "codec/enc_segment.h"
+#include "codec/partition_metrics.h"
+#include "io/file_util.h"
+#include "io/input.h"
+#include "tools/mesh_export.h"
+#include "tools/render.h"
+#include "tools/tool_common.h"
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  using namespace mpca;
+  CLI::App app{"mpca-seg: decompose an animated mesh into parts that move alike and write the result as\n"
+               "part ids, coloured meshes and PNG pictures."};
+  std::string input, output, topology, clip = "0", labels;
+  double fps = 30;
+  int passes = 3, size = 800;
+  bool json = false, quiet = false;
+  enc::MotionOptions o;
+  app.add_option("input", input, "input animation (as for mpca-enc)")->required();
+  app.add_option("-o,--output", output, "output directory")->required();
+  app.add_option("--passes", passes, "2 = components and region growing, 3 = also split large parts (default 3)")->check(CLI::Range(1, 3));
+  app.add_option("--complexity-threshold", o.complexity_threshold, "delta_c, fraction of the bbox diagonal (default 0.01)");
+  app.add_option("--correlation-threshold", o.correlation_threshold, "lambda_c of Eq. 4 (default 0.9)");
+  app.add_option("--epsilon", o.epsilon, "epsilon of Eq. 5 (default 0.5)");
+  app.add_option("--grow-threshold", o.grow_threshold, "similarity to join a growing part (default 0.8)");
+  app.add_option("--merge-threshold", o.merge_threshold, "similarity to merge a fragment (default 0.5)");
+  app.add_option("--min-part", o.min_part_fraction, "fragment size, share of the vertices (default 0.02)");
+  app.add_option("--split-fraction", o.split_fraction, "third pass splits parts over this share (default 0.3)");
+  app.add_option("--labels", labels, "ground-truth part id per vertex (one per line): report ARI and NMI");
+  app.add_option("--fps", fps, "glTF sampling rate (default 30)");
+  app.add_option("--clip", clip, "glTF clip (default 0)");
+  app.add_option("--topology", topology, "OBJ with the faces of a PC2 input");
+  app.add_option("--size", size, "picture width and height in pixels (default 800)")->check(CLI::Range(64, 8192));
+  app.add_flag("--json", json, "print the summary as one JSON object");
+  app.add_flag("-q,--quiet", quiet, "print nothing on success");
+  CLI11_PARSE(app, argc, argv);
+
+  return tools::RunTool("mpca-seg", [&] {
+    io::InputOptions in;
+    in.topology = topology;
+    in.fps = fps;
+    in.clip = clip;
+    Animation a = io::ReadAnimation(input, in);
+    if (io::SameFile(output, input)) throw Error(output + ": output would overwrite the input");
+    std::error_code ec;
+    if (fs::exists(output, ec) && !fs::is_directory(output, ec)) throw Error(output + ": exists and is not a directory");
+    const enc::MeshGraph graph = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+    const enc::Segmentation seg = enc::Segment(a, graph, o, passes);
+    fs::create_directories(output);
+    const fs::path dir(output);
+
+    std::string ids;
+    for (uint32_t p : seg.part_of_vertex) ids += std::to_string(p) + "\n";
+    io::WriteFileAtomically((dir / "parts.txt").string(), std::vector<uint8_t>(ids.begin(), ids.end()));
+
+    const std::vector<float> rest(a.positions.begin(), a.positions.begin() + std::ptrdiff_t(3 * size_t(a.vertex_count)));
+    std::vector<tools::Rgb> part_colours(a.vertex_count), complexity(a.vertex_count);
+    double max_complexity = 0;
+    for (double c : seg.complexity) max_complexity = std::max(max_complexity, c);
+    for (uint32_t v = 0; v < a.vertex_count; ++v) {
+      part_colours[v] = tools::PartColour(seg.part_of_vertex[v]);
+      complexity[v] = tools::HeatColour(max_complexity > 0 ? seg.complexity[v] / max_complexity : 0);
+    }
+    tools::WriteColouredPly((dir / "parts.ply").string(), rest, a.triangles, part_colours);
+    tools::WriteColouredGlb((dir / "parts.glb").string(), rest, a.triangles, part_colours);
+
+    const auto views = tools::PrincipalViews(rest);
+    tools::WritePng((dir / "parts-front.png").string(), tools::Render(rest, a.triangles, part_colours, views[0], size, size));
+    tools::WritePng((dir / "parts-side.png").string(), tools::Render(rest, a.triangles, part_colours, views[1], size, size));
+    tools::WritePng((dir / "complexity.png").string(), tools::Render(rest, a.triangles, complexity, views[0], size, size));
+
+    // Similarity per mesh edge, between the welded groups it joins, scaled
+    // from the 1st percentile (blue) to 1 (red).
+    std::map<std::pair<uint32_t, uint32_t>, double> similarity;
+    for (uint32_t x = 0; x < seg.analysis.neighbours.size(); ++x)
+      for (size_t e = 0; e < seg.analysis.neighbours[x].size(); ++e)
+        similarity[{x, seg.analysis.neighbours[x][e]}] = seg.analysis.similarity[x][e];
+    std::vector<double> values;
+    for (const auto& kv : similarity) values.push_back(kv.second);
+    std::sort(values.begin(), values.end());
+    const double low = values.empty() ? 0 : values[values.size() / 100];
+    std::vector<tools::EdgeColour> edges;
+    for (size_t t = 0; t + 2 < a.triangles.size(); t += 3)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t va = a.triangles[t + size_t(k)], vb = a.triangles[t + size_t((k + 1) % 3)];
+        auto it = similarity.find({graph.group_of[va], graph.group_of[vb]});
+        if (it == similarity.end()) continue;
+        edges.push_back({va, vb, tools::HeatColour(low < 1 ? (it->second - low) / (1 - low) : 1)});
+      }
+    std::vector<tools::Rgb> grey(a.vertex_count, tools::Rgb{200, 200, 200});
+    tools::WritePng((dir / "similarity.png").string(), tools::Render(rest, a.triangles, grey, views[0], size, size, edges));
+
+    nlohmann::json summary;
+    summary["input"] = input;
+    summary["vertices"] = a.vertex_count;
+    summary["welded_vertices"] = graph.group_count();
+    summary["components"] = graph.component_count;
+    summary["analysis_bases"] = seg.analysis.analysis_bases;
+    summary["parts"] = seg.part_count;
+    std::vector<size_t> sizes(seg.part_count, 0);
+    for (uint32_t p : seg.part_of_vertex) ++sizes[p];
+    summary["part_sizes"] = sizes;
+    if (!labels.empty()) {
+      std::ifstream lf(labels);
+      if (!lf) throw Error(labels + ": cannot open");
+      std::vector<uint32_t> truth;
+      for (long v; lf >> v;) truth.push_back(uint32_t(v));
+      if (truth.size() != a.vertex_count)
+        throw Error(labels + ": has " + std::to_string(truth.size()) + " labels for " + std::to_string(a.vertex_count) + " vertices");
+      summary["ari"] = AdjustedRandIndex(truth, seg.part_of_vertex);
+      summary["nmi"] = NormalizedMutualInformation(truth, seg.part_of_vertex);
+    }
+    if (json) {
+      std::printf("%s\n", summary.dump().c_str());
+    } else if (!quiet) {
+      std::printf("%s: %u vertices (%zu welded, %u components), %u parts -> %s\n", input.c_str(), a.vertex_count,
+                  graph.group_count(), graph.component_count, seg.part_count, output.c_str());
+      if (summary.contains("ari"))
+        std::printf("  against %s: ARI %.3f, NMI %.3f\n", labels.c_str(), summary["ari"].get<double>(), summary["nmi"].get<double>());
+    }
+    return 0;
+  });
+}
