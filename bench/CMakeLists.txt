@@ -2,3 +2,7 @@ get_filename_component(MPCA_SHARED_CORPUS "${PROJECT_SOURCE_DIR}/../shared/corpu
 add_executable(mpca_bench codec_bench.cpp)
 target_link_libraries(mpca_bench PRIVATE mpca_toolkit benchmark::benchmark)
 target_compile_definitions(mpca_bench PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}")
+
+add_executable(mpca_tune_motion tune_motion.cpp)
+target_link_libraries(mpca_tune_motion PRIVATE mpca_toolkit)
+target_compile_definitions(mpca_tune_motion PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}")

@@ -18,7 +18,7 @@ struct MotionOptions {
   int max_analysis_bases = 24;
   double grow_threshold = 0.8;         // a vertex joins a part above this similarity
   double merge_threshold = 0.5;        // fragments join the most similar neighbour above this
-  double min_part_fraction = 0.02;     // parts under this share of the vertices are fragments
+  double min_part_fraction = 0.05;    // parts under this share of the vertices are fragments (codec; mpca-seg uses 0.02)
   double split_fraction = 0.3;         // third pass: parts over this share are decomposed again
 };
 

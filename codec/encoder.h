@@ -25,7 +25,7 @@ struct EncodeOptions {
   bool align = true;        // per-frame affine alignment to the first frame
   Method method = Method::kMotion;
   int passes = 3;           // motion: 2 = components + growing, 3 = also split large parts
-  int overlap = 1;          // motion: rings of shared, blended vertices on part borders
+  int overlap = 1;          // motion: rings of shared, blended vertices on part borders (bench/results.md)
   bool part_alignment = true;  // motion: give parts their own alignment where it measures smaller
   enc::MotionOptions motion;
   int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster

@@ -23,31 +23,43 @@ namespace {
 
 std::string EntryPc2(const std::string& name) { return test::SharedCorpus() + "/" + name + "/" + name + ".pc2"; }
 
-// Max vertex error over shared (multi-part) vertices and over the others.
+// Max vertex error on part seams (vertices in several parts, or on a
+// triangle that spans parts) and elsewhere.
 std::pair<double, double> SeamErrors(const Animation& a, const std::vector<uint8_t>& bytes) {
   mpca_decoder* d = nullptr;
   EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
   mpca_info info;
   mpca_decoder_info(d, &info);
   std::vector<int> count(a.vertex_count, 0);
+  std::vector<uint32_t> part_of(a.vertex_count, 0);
   for (uint32_t p = 0; p < info.part_count; ++p) {
     mpca_part_info part;
     mpca_decoder_part(d, p, &part);
     std::vector<uint32_t> ids(part.vertex_count);
     mpca_decoder_part_vertices(d, p, ids.data(), ids.size());
-    for (uint32_t v : ids) ++count[v];
+    for (uint32_t v : ids) {
+      ++count[v];
+      part_of[v] = p;
+    }
   }
   mpca_decoder_destroy(d);
+  std::vector<bool> seam(a.vertex_count);
+  for (uint32_t v = 0; v < a.vertex_count; ++v) seam[v] = count[v] > 1;
+  for (size_t t = 0; t + 2 < a.triangles.size(); t += 3) {
+    const uint32_t x = a.triangles[t], y = a.triangles[t + 1], z = a.triangles[t + 2];
+    if (part_of[x] != part_of[y] || part_of[y] != part_of[z]) seam[x] = seam[y] = seam[z] = true;
+  }
   Animation decoded = DecodeAnimation(bytes, "seams");
-  double shared = 0, other = 0;
+  double on_seams = 0, other = 0;
   for (uint32_t f = 0; f < a.frame_count; ++f)
     for (uint32_t v = 0; v < a.vertex_count; ++v) {
       const float* p = a.Frame(f) + 3 * v;
       const float* q = decoded.Frame(f) + 3 * v;
       const double e = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
-      (count[v] > 1 ? shared : other) = std::max(count[v] > 1 ? shared : other, e);
+      double& worst = seam[v] ? on_seams : other;
+      worst = std::max(worst, e);
     }
-  return {shared, other};
+  return {on_seams, other};
 }
 
 }  // namespace
@@ -147,7 +159,7 @@ TEST_P(MotionCorpus, AtLeast35PercentSmallerThanSinglePassPca) {
     // Seams: shared vertices are no worse than the rest.
     if (motion.method == Method::kMotion) {
       auto [shared, other] = SeamErrors(a, motion.bytes);
-      std::printf("[ seams  ] %-16s target %.1f%%: max error shared %.4g, elsewhere %.4g, ratio %.2f\n",
+      std::printf("[ seams  ] %-16s target %.1f%%: max error on seams %.4g, elsewhere %.4g, ratio %.2f\n",
                   GetParam().c_str(), target, shared, other, other > 0 ? shared / other : 0.0);
       EXPECT_LE(shared, 1.5 * other);
     }
@@ -163,7 +175,9 @@ TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
   for (long v; in >> v;) labels.push_back(uint32_t(v));
   ASSERT_EQ(labels.size(), a.vertex_count);
   enc::MeshGraph g = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
-  enc::Segmentation s = enc::Segment(a, g, {}, 3);
+  enc::MotionOptions o;
+  o.min_part_fraction = 0.02;  // mpca-seg's default
+  enc::Segmentation s = enc::Segment(a, g, o, 3);
   const double ari = AdjustedRandIndex(labels, s.part_of_vertex);
   const double nmi = NormalizedMutualInformation(labels, s.part_of_vertex);
   std::printf("[ walker ] %u parts, ARI %.3f, NMI %.3f\n", s.part_count, ari, nmi);

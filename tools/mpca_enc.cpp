@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--epsilon", motion.epsilon, "motion: epsilon of Eq. 5 (default 0.5)");
   app.add_option("--grow-threshold", motion.grow_threshold, "motion: similarity to join a growing part (default 0.8)");
   app.add_option("--merge-threshold", motion.merge_threshold, "motion: similarity to merge a fragment into a neighbour (default 0.5)");
-  app.add_option("--min-part", motion.min_part_fraction, "motion: parts under this share of the vertices are fragments (default 0.02)");
+  app.add_option("--min-part", motion.min_part_fraction, "motion: parts under this share of the vertices are fragments (default 0.05)");
   app.add_option("--split-fraction", motion.split_fraction, "motion: third pass splits parts over this share (default 0.3)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");

@@ -20,6 +20,10 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+constexpr double kSegMinPart = 0.02;
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace mpca;
   CLI::App app{"mpca-seg: decompose an animated mesh into parts that move alike and write the result as\n"
@@ -29,6 +33,11 @@ int main(int argc, char** argv) {
   int passes = 3, size = 800;
   bool json = false, quiet = false;
   enc::MotionOptions o;
+  // Finer than the codec's default: a picture of the decomposition should
+  // show every part that moves on its own (walker: ARI 0.76 against its
+  // bones at 0.02, 0.54 at 0.05), while the codec merges parts that do not
+  // pay for themselves.
+  o.min_part_fraction = kSegMinPart;
   app.add_option("input", input, "input animation (as for mpca-enc)")->required();
   app.add_option("-o,--output", output, "output directory")->required();
   app.add_option("--passes", passes, "2 = components and region growing, 3 = also split large parts (default 3)")->check(CLI::Range(1, 3));
@@ -37,7 +46,7 @@ int main(int argc, char** argv) {
   app.add_option("--epsilon", o.epsilon, "epsilon of Eq. 5 (default 0.5)");
   app.add_option("--grow-threshold", o.grow_threshold, "similarity to join a growing part (default 0.8)");
   app.add_option("--merge-threshold", o.merge_threshold, "similarity to merge a fragment (default 0.5)");
-  app.add_option("--min-part", o.min_part_fraction, "fragment size, share of the vertices (default 0.02)");
+  app.add_option("--min-part", o.min_part_fraction, "fragment size, share of the vertices (default 0.02; mpca-enc uses 0.05)");
   app.add_option("--split-fraction", o.split_fraction, "third pass splits parts over this share (default 0.3)");
   app.add_option("--labels", labels, "ground-truth part id per vertex (one per line): report ARI and NMI");
   app.add_option("--fps", fps, "glTF sampling rate (default 30)");
