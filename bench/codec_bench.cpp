@@ -6,6 +6,8 @@
 
 #include <filesystem>
 
+#include "codec/enc_mesh_graph.h"
+#include "codec/enc_segment.h"
 #include "codec/encoder.h"
 #include "corpus/generator.h"
 #include "io/input.h"
@@ -31,6 +33,7 @@ const std::vector<uint8_t>& Encoded() {
 
 void BM_EncodePca(benchmark::State& state) {
   mpca::EncodeOptions o;
+  o.method = mpca::Method::kPca;
   o.target_error = double(state.range(0)) / 100.0;
   size_t bytes = 0;
   for (auto _ : state) bytes = mpca::Encode(Input(), o).bytes.size();
@@ -40,6 +43,29 @@ void BM_EncodePca(benchmark::State& state) {
   state.SetLabel(Input().source);
 }
 BENCHMARK(BM_EncodePca)->Arg(50)->Arg(10)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The seed paper's analysis and decomposition alone (welded graph, motion
+// complexity and similarity, region growing, merging, third pass): issue 3
+// bounds it at twice BM_EncodePca/50.
+void BM_MotionAnalysis(benchmark::State& state) {
+  const mpca::Animation& a = Input();
+  size_t parts = 0;
+  for (auto _ : state) {
+    mpca::enc::MeshGraph g = mpca::enc::BuildMeshGraph(a, 1e-5 * mpca::enc::BoundingDiagonal(a));
+    parts = mpca::enc::Segment(a, g, {}, 3).part_count;
+  }
+  state.counters["parts"] = double(parts);
+}
+BENCHMARK(BM_MotionAnalysis)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_EncodeMotion(benchmark::State& state) {
+  mpca::EncodeOptions o;
+  o.target_error = double(state.range(0)) / 100.0;
+  size_t bytes = 0;
+  for (auto _ : state) bytes = mpca::EncodeMotion(Input(), o).bytes.size();
+  state.counters["bytes"] = double(bytes);
+}
+BENCHMARK(BM_EncodeMotion)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_DecodeFrame(benchmark::State& state) {
   mpca_decoder* d = nullptr;
