@@ -42,7 +42,7 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   uint8_t width = in.U8();
   uint32_t packed_size = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
-  if (predictor > format::kPredictDelta || width > format::kMaxStreamWidth || width == 3)
+  if (predictor > format::kPredictLinear || width > format::kMaxStreamWidth || width == 3)
     return MPCA_ERROR_MALFORMED;
   const uint8_t* packed = in.Take(packed_size);
   if (!packed && packed_size) return MPCA_ERROR_TRUNCATED;
@@ -67,13 +67,16 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
 
   for (uint32_t r = 0; r < runs; ++r) {
-    uint32_t previous = 0;  // wrapping arithmetic: a hostile stream cannot overflow
+    // Wrapping arithmetic: a hostile stream cannot overflow.
+    uint32_t previous = 0, before = 0;
     for (uint32_t i = 0; i < run_length; ++i) {
       uint64_t index = uint64_t(r) * run_length + i;
       uint32_t z = 0;
       for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
       uint32_t value = uint32_t(Unzigzag(z));
       if (predictor == format::kPredictDelta) value += previous;
+      else if (predictor == format::kPredictLinear) value += i >= 2 ? 2 * previous - before : previous;
+      before = previous;
       previous = value;
       out[index] = float(int32_t(value)) * step[r];
     }

@@ -37,7 +37,7 @@ Allocation AllocateAtStep(const std::vector<PartCandidate>& parts, uint32_t fram
   a.delta = delta;
   a.k.assign(parts.size(), 0);
   for (const auto& p : parts) {
-    a.distortion += p.amplification * p.pca->Residual(0);
+    a.distortion += p.amplification * p.pca->Residual(0) + p.fixed_distortion;
     a.bits += p.fixed_bits;
   }
   struct Next {

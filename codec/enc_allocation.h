@@ -17,6 +17,7 @@ struct PartCandidate {
   int kmax = 0;
   double fixed_bits = 0;                   // mean, maps: paid whatever k is
   double amplification = 1;                // aligned-space error -> frame-space error
+  double fixed_distortion = 0;             // frame-space error of mean and maps
 };
 
 struct Allocation {

@@ -16,11 +16,14 @@ std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor) {
   if (predictor == format::kPredictNone) return a.values;
   std::vector<int32_t> r(a.values.size());
   for (uint32_t run = 0; run < a.runs; ++run) {
-    int32_t previous = 0;
+    uint32_t previous = 0, before = 0;  // wraps as the decoder does
     for (uint32_t i = 0; i < a.run_length; ++i) {
       size_t k = size_t(run) * a.run_length + i;
-      r[k] = int32_t(uint32_t(a.values[k]) - uint32_t(previous));  // wraps as the decoder does
-      previous = a.values[k];
+      uint32_t prediction = previous;
+      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
+      r[k] = int32_t(uint32_t(a.values[k]) - prediction);
+      before = previous;
+      previous = uint32_t(a.values[k]);
     }
   }
   return r;
@@ -80,17 +83,15 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
   out.U32(a.runs);
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
-  uint8_t best_predictor = 0, best_width = 0;
-  std::vector<uint8_t> best;
-  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta}) {
-    uint8_t width = 0;
-    std::vector<uint8_t> packed = Pack(Residuals(a, predictor), &width, level);
-    if (predictor == format::kPredictNone || packed.size() < best.size()) {
-      best = std::move(packed);
-      best_predictor = predictor;
-      best_width = width;
-    }
+  // The predictor is chosen by estimated entropy, and only it is compressed.
+  uint8_t best_predictor = format::kPredictNone;
+  double best_bits = INFINITY;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear}) {
+    const double bits = Entropy(Residuals(a, predictor));
+    if (bits < best_bits) { best_bits = bits; best_predictor = predictor; }
   }
+  uint8_t best_width = 0;
+  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor), &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));
@@ -98,7 +99,10 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
 }
 
 double EstimateBits(const QuantizedArray& a) {
-  return std::min(Entropy(Residuals(a, format::kPredictNone)), Entropy(Residuals(a, format::kPredictDelta)));
+  double bits = INFINITY;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
+    bits = std::min(bits, Entropy(Residuals(a, predictor)));
+  return bits;
 }
 
 }  // namespace mpca::enc

@@ -63,6 +63,44 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
   return out;
 }
 
+// Fills `d` (whose membership is set) for PCA: the part's frames, aligned
+// by the global maps or by its own, less its quantized mean; its PCA and
+// bases. Steps come from budget shares, or from noise_step when > 0.
+PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, double budget,
+                        double noise_step, PartData* d) {
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  const uint32_t np = uint32_t(d->membership.vertices.size());
+  const double share = budget * np / n;
+  d->own_alignment = own_alignment;
+  if (own_alignment) {
+    Animation sub;
+    sub.vertex_count = np;
+    sub.frame_count = m;
+    sub.positions.resize(size_t(np) * 3 * m);
+    for (uint32_t f = 0; f < m; ++f)
+      for (uint32_t i = 0; i < np; ++i)
+        for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * i + uint32_t(c)] = a.Frame(f)[3 * d->membership.vertices[i] + uint32_t(c)];
+    Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step);
+    d->y = std::move(prepared.y);
+    d->alignment = std::move(prepared.alignment);
+    d->amplification = prepared.amplification;
+  } else {
+    d->y.resize(3 * Eigen::Index(np), m);
+    for (uint32_t i = 0; i < np; ++i) d->y.middleRows(3 * i, 3) = global.y.middleRows(3 * d->membership.vertices[i], 3);
+    d->alignment = QuantizedArray();
+    d->amplification = global.amplification;
+  }
+  d->mean = RemoveMean(d->y, share, noise_step);
+  d->pca = ComputeGramPca(d->y);
+  const int kmax = std::min(d->pca.rank, kMaxPartComponents);
+  d->bases = SpatialBases(d->y, d->pca, kmax);
+  PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
+                  d->amplification};
+  // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
+  if (noise_step > 0) c.fixed_distortion = (3.0 * np + (own_alignment ? 12.0 * m : 0)) * noise_step * noise_step / 12;
+  return c;
+}
+
 }  // namespace
 
 EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
@@ -91,22 +129,9 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   say(std::to_string(seg.part_count) + " parts: PCA per part");
   std::vector<PartData> parts(seg.part_count);
   std::vector<PartCandidate> candidates(seg.part_count);
-  auto analyse = [&](PartData& d, uint32_t np) -> PartCandidate {
-    d.mean = RemoveMean(d.y, budget * np / n);
-    d.pca = ComputeGramPca(d.y);
-    const int kmax = std::min(d.pca.rank, kMaxPartComponents);
-    d.bases = SpatialBases(d.y, d.pca, kmax);
-    return {np, &d.pca, &d.bases, kmax, EstimateBits(d.mean) + (d.own_alignment ? EstimateBits(d.alignment) : 0),
-            d.amplification};
-  };
   for (uint32_t p = 0; p < seg.part_count; ++p) {
-    PartData& d = parts[p];
-    d.membership = std::move(memberships[p]);
-    const uint32_t np = uint32_t(d.membership.vertices.size());
-    d.y.resize(3 * Eigen::Index(np), m);
-    for (uint32_t i = 0; i < np; ++i) d.y.middleRows(3 * i, 3) = global.y.middleRows(3 * d.membership.vertices[i], 3);
-    d.amplification = global.amplification;
-    candidates[p] = analyse(d, np);
+    parts[p].membership = std::move(memberships[p]);
+    candidates[p] = BuildPart(a, global, false, budget, 0, &parts[p]);
   }
   double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare);
   say("allocating components");
@@ -121,21 +146,9 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     for (uint32_t p = 0; p < seg.part_count; ++p) {
       PartData own;
       own.membership = parts[p].membership;
-      own.own_alignment = true;
-      const uint32_t np = uint32_t(own.membership.vertices.size());
-      Animation sub;
-      sub.vertex_count = np;
-      sub.frame_count = m;
-      sub.positions.resize(size_t(np) * 3 * m);
-      for (uint32_t f = 0; f < m; ++f)
-        for (uint32_t i = 0; i < np; ++i)
-          for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * i + uint32_t(c)] = a.Frame(f)[3 * own.membership.vertices[i] + uint32_t(c)];
-      Prepared prepared = Prepare(sub, true, budget * np / n, /*remove_mean=*/false);
-      own.y = std::move(prepared.y);
-      own.alignment = std::move(prepared.alignment);
-      own.amplification = prepared.amplification;
-      PartCandidate own_candidate = analyse(own, np);
+      PartCandidate own_candidate = BuildPart(a, global, true, budget, 0, &own);
       const int k = alloc.k[p];
+      const double np = double(own.membership.vertices.size());
       const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
       const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
       Allocation mine = AllocateAtStep({candidates[p]}, m, given, alloc.delta);
@@ -150,6 +163,24 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     }
     if (switched) alloc = AllocateComponents(candidates, m, pca_budget);
   }
+
+  // Now that the bases' step is known, maps and means are quantized again
+  // by the equal-slope rule instead of fixed shares: a rigid part (k = 0)
+  // spends its error on its maps rather than on nothing.
+  double noise_step = 0;
+  int requantized = 0;
+  auto requantize = [&](double step) {
+    say("requantizing maps and means");
+    noise_step = step;
+    ++requantized;
+    if (aligned) global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
+    for (uint32_t p = 0; p < seg.part_count; ++p)
+      candidates[p] = BuildPart(a, global, parts[p].own_alignment, budget, noise_step, &parts[p]);
+  };
+  requantize(alloc.delta);
+  pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
+  alloc = AllocateComponents(candidates, m, pca_budget);
+
   bool any_global = false;
   for (const PartData& d : parts) any_global |= !d.own_alignment;
 
@@ -167,9 +198,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   for (uint32_t p = 0; p < seg.part_count; ++p) {
     contents.parts[p].vertices = parts[p].membership.vertices;
     contents.parts[p].weights = parts[p].membership.weights;
-    contents.parts[p].mean = parts[p].mean;
     contents.parts[p].own_alignment = parts[p].own_alignment;
-    contents.parts[p].alignment = parts[p].alignment;
   }
   if (!o.source_name.empty()) contents.metadata.push_back({"source", o.source_name});
   contents.metadata.push_back({"encoder", "mpca 0.2.0"});
@@ -184,7 +213,10 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   for (int attempt = 1; attempt <= kMaxAttempts; ++attempt) {
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
     uint32_t total_k = 0;
+    contents.alignment = global.alignment;
     for (uint32_t p = 0; p < seg.part_count; ++p) {
+      contents.parts[p].mean = parts[p].mean;
+      contents.parts[p].alignment = parts[p].alignment;
       const int k = alloc.k[p];
       Eigen::MatrixXd uq;
       contents.parts[p].component_count = uint32_t(k);
@@ -215,6 +247,12 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     const double ratio = o.target_error / std::max(last.error.kg_percent, 1e-12);
     pca_budget *= std::clamp(kAim * ratio * ratio, 0.25, 4.0);
     alloc = AllocateComponents(candidates, m, pca_budget);
+    // Maps and means follow the bases' step when it has moved far (they
+    // carry all the error of rigid parts); each rebuild redoes the PCAs.
+    if (requantized < 3 && std::abs(alloc.delta / noise_step - 1) > 0.3) {
+      requantize(alloc.delta);
+      alloc = AllocateComponents(candidates, m, pca_budget);
+    }
     delta = alloc.delta;
   }
   if (best.bytes.empty()) {

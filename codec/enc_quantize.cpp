@@ -15,7 +15,7 @@ double Determinant(const AffineMap& m) {
 }
 }  // namespace
 
-Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean) {
+Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean, double noise_step) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   Prepared p;
   p.y.resize(Eigen::Index(3) * n, m);
@@ -43,7 +43,10 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
     std::vector<AffineMap> quantized(m);
     for (double cap = 1e-2;; cap *= 0.25) {
       for (int e = 0; e < format::kAlignEntries; ++e) {
-        double step = std::sqrt(12 * per_entry / (m * std::max(w[e % 4], floor)));
+        // Equal slope with the bases when their step is known: an entry's
+        // error moves W points, so its step is noise_step / sqrt(W).
+        double step = noise_step > 0 ? noise_step / std::sqrt(std::max(w[e % 4], floor))
+                                     : std::sqrt(12 * per_entry / (m * std::max(w[e % 4], floor)));
         p.alignment.steps[size_t(e)] = float(e % 4 == 3 ? step : std::min(step, cap));
       }
       bool ok = true;
@@ -75,15 +78,17 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
     for (uint32_t f = 0; f < m; ++f)
       p.y.col(f) = Eigen::Map<const Eigen::VectorXf>(a.Frame(f), Eigen::Index(3) * n).cast<double>();
   }
-  if (remove_mean) p.mean = RemoveMean(p.y, budget);
+  if (remove_mean) p.mean = RemoveMean(p.y, budget, noise_step);
   return p;
 }
 
-QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget) {
+QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step) {
   // Quantized first, so the PCA models what the decoder will add to it.
   const uint32_t n = uint32_t(y.rows() / 3), m = uint32_t(y.cols());
   Eigen::VectorXd mean = y.rowwise().mean();
-  const float step = float(std::sqrt(12 * kMeanShare * budget / (double(m) * 3 * n)));
+  // The mean is added to all M frames: equal slope gives noise_step / sqrt(M).
+  const float step = float(noise_step > 0 ? noise_step / std::sqrt(double(m))
+                                          : std::sqrt(12 * kMeanShare * budget / (double(m) * 3 * n)));
   QuantizedArray q;
   q.runs = 3;
   q.run_length = n;

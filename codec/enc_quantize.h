@@ -23,12 +23,16 @@ struct Prepared {
 };
 
 // Aligns (when asked), quantizes the maps and (unless !remove_mean) the
-// mean with shares of `budget`, and returns the data the PCA models.
-Prepared Prepare(const Animation& animation, bool aligned, double budget, bool remove_mean = true);
+// mean, and returns the data the PCA models. Steps come from fixed shares
+// of `budget`, or, when noise_step > 0, from the equal-slope rule with the
+// bases' step (spec/quantization.md).
+Prepared Prepare(const Animation& animation, bool aligned, double budget, bool remove_mean = true,
+                 double noise_step = 0);
 
-// Quantizes the mean of y's columns with a share of `budget` and subtracts
-// the quantized mean from y.
-QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget);
+// Quantizes the mean of y's columns (with a share of `budget`, or with
+// noise_step / sqrt(M) when noise_step > 0) and subtracts the quantized
+// mean from y.
+QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step = 0);
 
 // Bases in the stream's planar layout, component j with step delta / sigma_j
 // so that each component adds the same distortion per unit step.

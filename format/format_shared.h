@@ -50,6 +50,7 @@ inline constexpr uint8_t kTopologyDracoEdgebreaker = 2; // ids in the POSITION a
 // Integer stream predictors.
 inline constexpr uint8_t kPredictNone = 0;
 inline constexpr uint8_t kPredictDelta = 1;  // difference from the previous element of the run
+inline constexpr uint8_t kPredictLinear = 2; // difference from 2 x[i-1] - x[i-2] (smooth series)
 
 // Integer stream element widths (bytes per zigzag value; 0 = all zero).
 inline constexpr uint8_t kMaxStreamWidth = 4;
