@@ -6,6 +6,7 @@
 #include "codec/dec_int_stream.h"
 #include "codec/dec_model.h"
 #include "codec/dec_topology.h"
+#include "codec/similarity_map.h"
 #include "format/byte_reader.h"
 #include "format/format_shared.h"
 
@@ -181,18 +182,29 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   return s;
 }
 
-// Alignment maps for `frames` frames, stored per entry over time.
-mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, Memory& memory, float** out) {
-  float* by_entry = memory.Array<float>(uint64_t(frames) * format::kAlignEntries);
+// Alignment maps for `frames` frames, stored per entry over time: twelve
+// affine entries, or seven similarity parameters expanded to matrices.
+mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, Memory& memory, float** out) {
+  const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
+  float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
   if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries))) {
     memory.Free(by_entry);
     return memory.status();
   }
-  mpca_status s = DecodeQuantizedArray(in, format::kAlignEntries, frames, memory, by_entry);
-  if (s == MPCA_OK)
-    for (int e = 0; e < format::kAlignEntries; ++e)
-      for (uint32_t f = 0; f < frames; ++f)
-        (*out)[uint64_t(f) * format::kAlignEntries + e] = by_entry[uint64_t(e) * frames + f];
+  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry);
+  if (s == MPCA_OK) {
+    for (uint32_t f = 0; f < frames; ++f) {
+      float* map = *out + uint64_t(f) * format::kAlignEntries;
+      if (similarity) {
+        double q[kSimilarityEntries];
+        for (int e = 0; e < kSimilarityEntries; ++e) q[e] = by_entry[uint64_t(e) * frames + f];
+        if (!(std::abs(q[6]) < 80)) { s = MPCA_ERROR_MALFORMED; break; }  // scale within e^+-80
+        SimilarityToMatrix(q, map);
+      } else {
+        for (int e = 0; e < format::kAlignEntries; ++e) map[e] = by_entry[uint64_t(e) * frames + f];
+      }
+    }
+  }
   memory.Free(by_entry);
   return s;
 }
@@ -226,7 +238,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     return s;
   if (m->aligned) {
     format::ByteReader in(chunks.slot[kAlign].payload, chunks.slot[kAlign].length);
-    if ((s = DecodeMaps(in, frames, memory, &m->alignment)) != MPCA_OK) return s;
+    if ((s = DecodeMaps(in, frames, false, memory, &m->alignment)) != MPCA_OK) return s;
     if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;
   }
 
@@ -257,7 +269,8 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
       for (uint32_t p = 0; p < m->part_count; ++p) {
         if (!(table[9 * p + 8] & format::kPartFlagAligned)) continue;
         const size_t before = in.position();
-        if ((s = DecodeMaps(in, frames, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
+        const bool similarity = (table[9 * p + 8] & format::kPartFlagSimilarity) != 0;
+        if ((s = DecodeMaps(in, frames, similarity, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
         m->parts[p].stream_bytes += in.position() - before;
       }
       if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;

@@ -1,6 +1,7 @@
 #include "codec/enc_align.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace mpca::enc {
@@ -43,6 +44,32 @@ void ApplyMap(const AffineMap& m, const float* in, uint32_t n, double* out) {
     for (int r = 0; r < 3; ++r)
       out[3 * i + uint32_t(r)] = m[size_t(4 * r)] * x + m[size_t(4 * r + 1)] * y + m[size_t(4 * r + 2)] * z + m[size_t(4 * r + 3)];
   }
+}
+
+std::vector<SimilarityParams> FitSimilarity(const Animation& a) {
+  const uint32_t n = a.vertex_count;
+  std::vector<SimilarityParams> params(a.frame_count);
+  const float* ref = a.Frame(0);
+  const Eigen::Vector3d c0 = Centroid(ref, n);
+  double ref_energy = 0;
+  for (uint32_t i = 0; i < n; ++i)
+    ref_energy += (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).squaredNorm();
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    const float* p = a.Frame(f);
+    const Eigen::Vector3d ck = Centroid(p, n);
+    Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+    for (uint32_t i = 0; i < n; ++i)
+      cross += (Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]) - ck) *
+               (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d d(1, 1, (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1);
+    const Eigen::Matrix3d r = svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
+    const double scale = ref_energy > 0 ? svd.singularValues().dot(d) / ref_energy : 1.0;
+    const Eigen::AngleAxisd rotation(r);
+    const Eigen::Vector3d v = rotation.angle() * rotation.axis();
+    params[f] = {v.x(), v.y(), v.z(), ck.x(), ck.y(), ck.z(), std::log(scale > 1e-12 ? scale : 1.0)};
+  }
+  return params;
 }
 
 std::vector<AffineMap> FitAlignment(const Animation& a) {

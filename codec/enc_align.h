@@ -17,6 +17,12 @@ AffineMap IdentityMap();
 // degenerate frame) gets a translation-only map instead.
 std::vector<AffineMap> FitAlignment(const Animation& animation);
 
+// Similarity parameters (rotation vector, translation, ln scale; see
+// codec/similarity_map.h) of the map from the first frame, centred, to each
+// frame, by Umeyama's least-squares fit.
+using SimilarityParams = std::array<double, 7>;
+std::vector<SimilarityParams> FitSimilarity(const Animation& animation);
+
 // The inverse of an affine map; false when L is singular.
 bool InvertMap(const AffineMap& map, AffineMap* inverse);
 

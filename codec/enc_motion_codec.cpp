@@ -32,6 +32,7 @@ struct PartData {
   GramPca pca;
   Eigen::MatrixXd bases;  // unit, 3n x kmax
   bool own_alignment = false;
+  bool similarity = false;   // own maps are similarities (7 parameters)
   QuantizedArray alignment;  // the part's own maps
   double amplification = 1;  // of its maps: aligned-space error -> frame-space error
 };
@@ -66,12 +67,13 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
 // Fills `d` (whose membership is set) for PCA: the part's frames, aligned
 // by the global maps or by its own, less its quantized mean; its PCA and
 // bases. Steps come from budget shares, or from noise_step when > 0.
-PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, double budget,
-                        double noise_step, PartData* d) {
+PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, bool similarity,
+                        double budget, double noise_step, PartData* d) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const uint32_t np = uint32_t(d->membership.vertices.size());
   const double share = budget * np / n;
   d->own_alignment = own_alignment;
+  d->similarity = own_alignment && similarity;
   if (own_alignment) {
     Animation sub;
     sub.vertex_count = np;
@@ -80,7 +82,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
     for (uint32_t f = 0; f < m; ++f)
       for (uint32_t i = 0; i < np; ++i)
         for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * i + uint32_t(c)] = a.Frame(f)[3 * d->membership.vertices[i] + uint32_t(c)];
-    Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step);
+    Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step, similarity);
     d->y = std::move(prepared.y);
     d->alignment = std::move(prepared.alignment);
     d->amplification = prepared.amplification;
@@ -97,7 +99,8 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
   // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
-  if (noise_step > 0) c.fixed_distortion = (3.0 * np + (own_alignment ? 12.0 * m : 0)) * noise_step * noise_step / 12;
+  const double map_values = own_alignment ? double(d->alignment.runs) * m : 0;
+  if (noise_step > 0) c.fixed_distortion = (3.0 * np + map_values) * noise_step * noise_step / 12;
   return c;
 }
 
@@ -131,7 +134,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   std::vector<PartCandidate> candidates(seg.part_count);
   for (uint32_t p = 0; p < seg.part_count; ++p) {
     parts[p].membership = std::move(memberships[p]);
-    candidates[p] = BuildPart(a, global, false, budget, 0, &parts[p]);
+    candidates[p] = BuildPart(a, global, false, false, budget, 0, &parts[p]);
   }
   double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare);
   say("allocating components");
@@ -143,23 +146,41 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   if (aligned && o.part_alignment) {
     say("trying per-part alignment");
     int switched = 0;
-    for (uint32_t p = 0; p < seg.part_count; ++p) {
-      PartData own;
-      own.membership = parts[p].membership;
-      PartCandidate own_candidate = BuildPart(a, global, true, budget, 0, &own);
-      const int k = alloc.k[p];
-      const double np = double(own.membership.vertices.size());
-      const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
-      const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
-      Allocation mine = AllocateAtStep({candidates[p]}, m, given, alloc.delta);
-      Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
-      if (theirs.feasible && theirs.bits < mine.bits) {
-        parts[p] = std::move(own);
-        candidates[p] = own_candidate;
-        candidates[p].pca = &parts[p].pca;
-        candidates[p].bases = &parts[p].bases;
-        ++switched;
+    // The global maps are paid once by the parts that use them: each such
+    // part is charged its share, so the last users of the global maps see
+    // their whole cost. Passes repeat while parts switch.
+    const double global_bits = EstimateBits(global.alignment);
+    for (int pass = 0; pass < 4; ++pass) {
+      int users = 0;
+      for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
+      if (users == 0) break;
+      int switched_now = 0;
+      for (uint32_t p = 0; p < seg.part_count; ++p) {
+        if (parts[p].own_alignment) continue;
+        const int k = alloc.k[p];
+        const double np = double(parts[p].membership.vertices.size());
+        const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
+        const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
+        double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
+        // Own maps, affine (12 values a frame) or similarity (7): a rigid
+        // part needs no more than a similarity.
+        for (bool similarity : {false, true}) {
+          PartData own;
+          own.membership = parts[p].membership;
+          PartCandidate own_candidate = BuildPart(a, global, true, similarity, budget, 0, &own);
+          Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
+          if (theirs.feasible && theirs.bits < best_bits) {
+            best_bits = theirs.bits;
+            parts[p] = std::move(own);
+            candidates[p] = own_candidate;
+            candidates[p].pca = &parts[p].pca;
+            candidates[p].bases = &parts[p].bases;
+            ++switched_now;
+          }
+        }
       }
+      switched += switched_now;
+      if (switched_now == 0) break;
     }
     if (switched) alloc = AllocateComponents(candidates, m, pca_budget);
   }
@@ -175,7 +196,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     ++requantized;
     if (aligned) global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
     for (uint32_t p = 0; p < seg.part_count; ++p)
-      candidates[p] = BuildPart(a, global, parts[p].own_alignment, budget, noise_step, &parts[p]);
+      candidates[p] = BuildPart(a, global, parts[p].own_alignment, parts[p].similarity, budget, noise_step, &parts[p]);
   };
   requantize(alloc.delta);
   pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
@@ -199,6 +220,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     contents.parts[p].vertices = parts[p].membership.vertices;
     contents.parts[p].weights = parts[p].membership.weights;
     contents.parts[p].own_alignment = parts[p].own_alignment;
+    contents.parts[p].similarity = parts[p].similarity;
   }
   if (!o.source_name.empty()) contents.metadata.push_back({"source", o.source_name});
   contents.metadata.push_back({"encoder", "mpca 0.2.0"});

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "codec/enc_align.h"
+#include "codec/similarity_map.h"
 #include "format/format_shared.h"
 
 namespace mpca::enc {
@@ -13,13 +14,62 @@ double Determinant(const AffineMap& m) {
   return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[1] * (m[4] * m[10] - m[6] * m[8]) +
          m[2] * (m[4] * m[9] - m[5] * m[8]);
 }
+// Similarity maps: rotation vector, translation and ln scale per frame.
+// An error d in a rotation component or in ln scale moves each point by
+// about d |x|, so those steps use W = sum |x|^2 (2/3 of it for rotations,
+// averaged over axes); translations use W = n.
+void PrepareSimilarity(const Animation& a, double budget, double noise_step, Prepared* p) {
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  std::vector<SimilarityParams> params = FitSimilarity(a);
+  double spread = 0;
+  const float* ref = a.Frame(0);
+  Eigen::Vector3d c0 = Eigen::Vector3d::Zero();
+  for (uint32_t i = 0; i < n; ++i) c0 += Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]);
+  c0 /= double(n);
+  for (uint32_t i = 0; i < n; ++i) spread += (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).squaredNorm();
+  spread = std::max(spread, 1e-30);
+  const double weight[kSimilarityEntries] = {2 * spread / 3, 2 * spread / 3, 2 * spread / 3, double(n), double(n),
+                                             double(n), spread};
+  p->alignment.runs = kSimilarityEntries;
+  p->alignment.run_length = m;
+  p->alignment.steps.resize(kSimilarityEntries);
+  p->alignment.values.resize(size_t(kSimilarityEntries) * m);
+  const double per_entry = kAlignShare * budget / kSimilarityEntries;
+  for (int e = 0; e < kSimilarityEntries; ++e)
+    p->alignment.steps[size_t(e)] = float(noise_step > 0 ? noise_step / std::sqrt(weight[e])
+                                                         : std::sqrt(12 * per_entry / (m * weight[e])));
+  double gain = 0;
+  std::vector<double> frame(size_t(3) * n);
+  for (uint32_t f = 0; f < m; ++f) {
+    double q[kSimilarityEntries];
+    for (int e = 0; e < kSimilarityEntries; ++e) {
+      const float step = p->alignment.steps[size_t(e)];
+      const int32_t v = QuantizeValue(params[f][size_t(e)], step);
+      p->alignment.values[size_t(e) * m + f] = v;
+      q[e] = Dequantize(v, step);
+    }
+    float matrix[12];
+    SimilarityToMatrix(q, matrix);  // exactly the decoder's map
+    AffineMap map, inverse;
+    for (int e = 0; e < 12; ++e) map[size_t(e)] = matrix[e];
+    if (!InvertMap(map, &inverse)) throw Error(a.source + ": similarity map of frame " + std::to_string(f) + " is singular");
+    ApplyMap(inverse, a.Frame(f), n, frame.data());
+    p->y.col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), Eigen::Index(frame.size()));
+    gain += 3 * std::exp(2 * q[6]);
+  }
+  p->amplification = std::max(1.0, gain / (3.0 * m));
+}
+
 }  // namespace
 
-Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean, double noise_step) {
+Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean, double noise_step,
+                 bool similarity) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   Prepared p;
   p.y.resize(Eigen::Index(3) * n, m);
-  if (aligned) {
+  if (aligned && similarity) {
+    PrepareSimilarity(a, budget, noise_step, &p);
+  } else if (aligned) {
     std::vector<AffineMap> maps = FitAlignment(a);
     // Weights of each column of [L | t]: the energy of the coordinate it
     // multiplies (aligned frame 0, which is centred), and N for t.

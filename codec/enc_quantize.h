@@ -26,8 +26,10 @@ struct Prepared {
 // mean, and returns the data the PCA models. Steps come from fixed shares
 // of `budget`, or, when noise_step > 0, from the equal-slope rule with the
 // bases' step (spec/quantization.md).
+// With `similarity`, the maps are rotations with uniform scale, stored as
+// seven parameters per frame (bitstream 2.0 parts only).
 Prepared Prepare(const Animation& animation, bool aligned, double budget, bool remove_mean = true,
-                 double noise_step = 0);
+                 double noise_step = 0, bool similarity = false);
 
 // Quantizes the mean of y's columns (with a share of `budget`, or with
 // noise_step / sqrt(M) when noise_step > 0) and subtracts the quantized

@@ -22,7 +22,8 @@ std::vector<uint8_t> PartTable(const StreamContents& c) {
       throw std::logic_error("part without vertices or weights");
     w.U32(uint32_t(p.vertices.size()));
     w.U32(p.component_count);
-    w.U8(p.own_alignment ? format::kPartFlagAligned : 0);
+    w.U8(uint8_t((p.own_alignment ? format::kPartFlagAligned : 0) |
+                 (p.own_alignment && p.similarity ? format::kPartFlagSimilarity : 0)));
     for (size_t i = 0; i < p.vertices.size(); ++i) {
       ids.values.push_back(int32_t(p.vertices[i]));
       weights.values.push_back(p.weights[i]);

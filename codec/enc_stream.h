@@ -17,7 +17,8 @@ struct PartStream {
   std::vector<int32_t> weights;    // per vertex, in kWeightStep units, > 0 (version 2 only)
   uint32_t component_count = 0;
   bool own_alignment = false;
-  QuantizedArray alignment;        // 12 runs of frame_count when own_alignment
+  bool similarity = false;         // own maps are 7 similarity parameters
+  QuantizedArray alignment;        // 12 (or 7) runs of frame_count when own_alignment
   QuantizedArray mean;             // 3 runs (x, y, z) of the part's vertex count
   QuantizedArray bases;            // 3 runs per component of the part's vertex count
   QuantizedArray coefficients;     // one run per component of frame_count

@@ -40,6 +40,7 @@ inline constexpr size_t kHeaderPayloadSize = 24;
 inline constexpr uint8_t kMethodPca = 0;           // single-pass PCA (version 1)
 inline constexpr uint8_t kMethodParts = 1;         // per-part PCA (version 2)
 inline constexpr uint8_t kPartFlagAligned = 0x01;  // the part has its own maps in PALN
+inline constexpr uint8_t kPartFlagSimilarity = 0x02;  // ... stored as similarity parameters
 inline constexpr uint8_t kHeaderFlagAligned = 0x01;  // ALGN chunk present
 
 // TOPO coders.

@@ -12,6 +12,9 @@
 #include "codec/enc_topology.h"
 #include "codec/encoder.h"
 #include "codec/partition_metrics.h"
+#include "codec/enc_align.h"
+#include "codec/similarity_map.h"
+#include <Eigen/Dense>
 #include "io/input.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"
@@ -182,4 +185,42 @@ TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
   const double nmi = NormalizedMutualInformation(labels, s.part_of_vertex);
   std::printf("[ walker ] %u parts, ARI %.3f, NMI %.3f\n", s.part_count, ari, nmi);
   EXPECT_GE(ari, 0.6);
+}
+
+TEST(SimilarityMaps, MatrixIsAScaledRotation) {
+  const double q[kSimilarityEntries] = {0.3, -1.1, 0.7, 1, 2, 3, std::log(1.5)};
+  float m[12];
+  SimilarityToMatrix(q, m);
+  Eigen::Matrix3d l;
+  l << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
+  EXPECT_LT((l * l.transpose() - 2.25 * Eigen::Matrix3d::Identity()).norm(), 1e-5);
+  EXPECT_NEAR(l.determinant(), 1.5 * 1.5 * 1.5, 1e-5);
+  // The rotation vector's axis is left fixed (up to scale).
+  Eigen::Vector3d axis(0.3, -1.1, 0.7);
+  EXPECT_LT((l * axis - 1.5 * axis).norm(), 1e-5);
+  EXPECT_EQ(m[3], 1.0f);
+  EXPECT_EQ(m[11], 3.0f);
+  const double tiny[kSimilarityEntries] = {1e-8, 0, 0, 0, 0, 0, 0};  // the small-angle branch
+  SimilarityToMatrix(tiny, m);
+  EXPECT_NEAR(m[0], 1.0f, 1e-7);
+  EXPECT_NEAR(m[9], 1e-8f, 1e-12);
+}
+
+TEST(SimilarityMaps, FitRecoversARigidMotion) {
+  Animation a = test::SmallCreature();
+  a.frame_count = 2;
+  a.positions.resize(size_t(a.vertex_count) * 6);
+  const double q[kSimilarityEntries] = {0.2, 0.5, -0.4, 0.3, -2, 1, std::log(0.8)};
+  float m[12];
+  SimilarityToMatrix(q, m);
+  // Frame 1 = the map applied to frame 0 centred.
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (uint32_t i = 0; i < a.vertex_count; ++i) c += Eigen::Vector3d(a.Frame(0)[3 * i], a.Frame(0)[3 * i + 1], a.Frame(0)[3 * i + 2]);
+  c /= a.vertex_count;
+  for (uint32_t i = 0; i < a.vertex_count; ++i) {
+    const double x = a.Frame(0)[3 * i] - c.x(), y = a.Frame(0)[3 * i + 1] - c.y(), z = a.Frame(0)[3 * i + 2] - c.z();
+    for (int r = 0; r < 3; ++r) a.Frame(1)[3 * i + uint32_t(r)] = float(m[4 * r] * x + m[4 * r + 1] * y + m[4 * r + 2] * z + m[4 * r + 3]);
+  }
+  auto fit = enc::FitSimilarity(a);
+  for (int e = 0; e < kSimilarityEntries; ++e) EXPECT_NEAR(fit[1][size_t(e)], q[e], 1e-5) << e;
 }
