@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(mpca VERSION 0.1.0 LANGUAGES C CXX)
+project(mpca VERSION 0.2.0 LANGUAGES C CXX)
 
 # Build options, prefixed with the project name (meshoptimizer style).
 option(MPCA_BUILD_TOOLS "Build mpca-enc, mpca-dec, mpca-info and the corpus generator" ON)
@@ -60,6 +60,7 @@ add_library(mpca_encoder STATIC
   codec/enc_quantize.cpp
   codec/enc_pca_codec.cpp
   codec/enc_motion_codec.cpp
+  codec/enc_self_check.cpp
   codec/enc_parts.cpp
   codec/enc_allocation.cpp
   codec/enc_mesh_graph.cpp

@@ -4,6 +4,19 @@
 
 namespace mpca {
 
+Animation SubAnimation(const Animation& a, const std::vector<uint32_t>& vertices) {
+  Animation sub;
+  sub.vertex_count = uint32_t(vertices.size());
+  sub.frame_count = a.frame_count;
+  sub.fps = a.fps;
+  sub.source = a.source;
+  sub.positions.resize(vertices.size() * 3 * a.frame_count);
+  for (uint32_t f = 0; f < a.frame_count; ++f)
+    for (size_t i = 0; i < vertices.size(); ++i)
+      for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * i + size_t(c)] = a.Frame(f)[3 * size_t(vertices[i]) + size_t(c)];
+  return sub;
+}
+
 void Validate(const Animation& a) {
   const std::string what = a.source.empty() ? std::string("animation") : a.source;
   if (a.vertex_count == 0) throw Error(what + ": the mesh has no vertices");

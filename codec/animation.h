@@ -27,6 +27,9 @@ struct Animation {
   size_t triangle_count() const { return triangles.size() / 3; }
 };
 
+// The animation of the given vertices only (in that order), without faces.
+Animation SubAnimation(const Animation& animation, const std::vector<uint32_t>& vertices);
+
 // Throws Error naming the first problem: no vertices or frames, a size that
 // disagrees with the counts, a non-finite coordinate (with its frame and
 // vertex), a triangle index out of range, a non-positive frame rate.

@@ -83,15 +83,23 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
   out.U32(a.runs);
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
-  // The predictor is chosen by estimated entropy, and only it is compressed.
-  uint8_t best_predictor = format::kPredictNone;
-  double best_bits = INFINITY;
-  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear}) {
-    const double bits = Entropy(Residuals(a, predictor));
-    if (bits < best_bits) { best_bits = bits; best_predictor = predictor; }
+  // The two predictors of least estimated entropy are compressed and the
+  // smaller kept: zstd's matches can reverse a small entropy difference.
+  std::vector<std::pair<double, uint8_t>> ranked;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
+    ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
+  std::sort(ranked.begin(), ranked.end());
+  uint8_t best_predictor = 0, best_width = 0;
+  std::vector<uint8_t> best;
+  for (size_t r = 0; r < 2; ++r) {
+    uint8_t width = 0;
+    std::vector<uint8_t> packed = Pack(Residuals(a, ranked[r].second), &width, level);
+    if (r == 0 || packed.size() < best.size()) {
+      best = std::move(packed);
+      best_predictor = ranked[r].second;
+      best_width = width;
+    }
   }
-  uint8_t best_width = 0;
-  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor), &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));

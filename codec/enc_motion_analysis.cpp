@@ -20,13 +20,9 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
 
   // The subset's representatives as their own animation, aligned to its
   // first frame.
-  Animation sub;
-  sub.vertex_count = s_count;
-  sub.frame_count = m;
-  sub.positions.resize(size_t(s_count) * 3 * m);
-  for (uint32_t f = 0; f < m; ++f)
-    for (uint32_t s = 0; s < s_count; ++s)
-      for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * s + uint32_t(c)] = a.Frame(f)[3 * g.representative[subset[s]] + uint32_t(c)];
+  std::vector<uint32_t> vertices(s_count);
+  for (uint32_t s = 0; s < s_count; ++s) vertices[s] = g.representative[subset[s]];
+  const Animation sub = SubAnimation(a, vertices);
   std::vector<AffineMap> maps = FitAlignment(sub);
   Eigen::MatrixXd y(3 * Eigen::Index(s_count), m);
   std::vector<double> frame(size_t(3) * s_count);

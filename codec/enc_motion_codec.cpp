@@ -11,6 +11,7 @@
 #include "codec/enc_mesh_graph.h"
 #include "codec/enc_parts.h"
 #include "codec/enc_quantize.h"
+#include "codec/enc_self_check.h"
 #include "codec/enc_segment.h"
 #include "codec/enc_stream.h"
 #include "codec/enc_topology.h"
@@ -75,13 +76,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
   d->own_alignment = own_alignment;
   d->similarity = own_alignment && similarity;
   if (own_alignment) {
-    Animation sub;
-    sub.vertex_count = np;
-    sub.frame_count = m;
-    sub.positions.resize(size_t(np) * 3 * m);
-    for (uint32_t f = 0; f < m; ++f)
-      for (uint32_t i = 0; i < np; ++i)
-        for (int c = 0; c < 3; ++c) sub.Frame(f)[3 * i + uint32_t(c)] = a.Frame(f)[3 * d->membership.vertices[i] + uint32_t(c)];
+    const Animation sub = SubAnimation(a, d->membership.vertices);
     Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step, similarity);
     d->y = std::move(prepared.y);
     d->alignment = std::move(prepared.alignment);
@@ -222,11 +217,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     contents.parts[p].own_alignment = parts[p].own_alignment;
     contents.parts[p].similarity = parts[p].similarity;
   }
-  if (!o.source_name.empty()) contents.metadata.push_back({"source", o.source_name});
-  contents.metadata.push_back({"encoder", "mpca 0.2.0"});
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", o.target_error);
-  contents.metadata.push_back({"target_kg_percent", text});
+  contents.metadata = EncoderMetadata(o.source_name, o.target_error);
 
   EncodeResult best, last;
   StreamContents best_contents;
@@ -254,9 +245,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     last.attempts = attempt;
     last.topology_bytes = topology.payload.size();
     last.topology_coder = topology.coder;
-    Animation decoded = DecodeAnimation(last.bytes, "encoder self-check");
-    last.error = MeasureError(a, decoded.positions.data());
-    last.target_met = last.error.kg_percent <= o.target_error;
+    const Animation decoded = SelfCheck(a, o.target_error, &last);
     if (last.target_met && (best.bytes.empty() || last.bytes.size() < best.bytes.size())) {
       best = last;
       best_contents = contents;
@@ -283,6 +272,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   }
   best.attempts = last.attempts;
   std::string errors;
+  char text[32];
   for (const auto& part : best.parts) {
     std::snprintf(text, sizeof text, "%s%.4f", errors.empty() ? "" : ",", part.kg_percent);
     errors += text;

@@ -11,6 +11,7 @@
 #include "codec/enc_align.h"
 #include "codec/enc_pca.h"
 #include "codec/enc_quantize.h"
+#include "codec/enc_self_check.h"
 #include "codec/enc_stream.h"
 #include "codec/enc_topology.h"
 #include "codec/encoder.h"
@@ -94,11 +95,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   // The search compares candidates at a fast zstd level; the error does not
   // depend on it, and only the chosen candidate is compressed at full level.
   contents.zstd_level = std::min(o.zstd_level, 3);
-  if (!o.source_name.empty()) contents.metadata.push_back({"source", o.source_name});
-  contents.metadata.push_back({"encoder", "mpca 0.1.0"});
-  char target_text[32];
-  std::snprintf(target_text, sizeof target_text, "%g", o.target_error);
-  contents.metadata.push_back({"target_kg_percent", target_text});
+  contents.metadata = enc::EncoderMetadata(o.source_name, o.target_error);
 
   EncodeResult best, last;
   enc::StreamContents best_contents;
@@ -121,9 +118,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
     last.attempts = attempt;
     last.topology_bytes = topology.payload.size();
     last.topology_coder = topology.coder;
-    Animation decoded = DecodeAnimation(last.bytes, "encoder self-check");
-    last.error = MeasureError(a, decoded.positions.data());
-    last.target_met = last.error.kg_percent <= o.target_error;
+    SelfCheck(a, o.target_error, &last);
     if (last.target_met && (best.bytes.empty() || last.bytes.size() < best.bytes.size())) {
       best = last;
       best_contents = contents;

@@ -1,6 +1,9 @@
 #include "codec/enc_stream.h"
 
+#include <cstdio>
 #include <stdexcept>
+
+#include "codec/version.h"
 
 #include "format/container_writer.h"
 #include "format/format_shared.h"
@@ -86,6 +89,16 @@ std::vector<uint8_t> WriteStream(const StreamContents& c) {
     file.AddChunk(kChunkMetadata, false, meta.bytes());
   }
   return file.Finish();
+}
+
+std::vector<std::pair<std::string, std::string>> EncoderMetadata(const std::string& source, double target_error) {
+  std::vector<std::pair<std::string, std::string>> meta;
+  if (!source.empty()) meta.push_back({"source", source});
+  meta.push_back({"encoder", std::string("mpca ") + kVersionString});
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", target_error);
+  meta.push_back({"target_kg_percent", text});
+  return meta;
 }
 
 }  // namespace mpca::enc

@@ -38,4 +38,8 @@ struct StreamContents {
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);
 
+// The metadata every encoder writes: source name (when known), encoder
+// version and the KG target.
+std::vector<std::pair<std::string, std::string>> EncoderMetadata(const std::string& source, double target_error);
+
 }  // namespace mpca::enc

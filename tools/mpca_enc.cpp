@@ -8,6 +8,7 @@
 #include "corpus/generator.h"
 #include "io/file_util.h"
 #include "io/input.h"
+#include "tools/motion_flags.h"
 #include "tools/report.h"
 #include "tools/tool_common.h"
 
@@ -38,14 +39,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 3));
   app.add_option("--overlap", overlap, "motion: rings of shared, blended vertices on part borders (default 1)")
       ->check(CLI::Range(0, 8));
-  app.add_option("--complexity-threshold", motion.complexity_threshold,
-                 "motion: delta_c, eigenvector motion range counted as needed, fraction of the bbox diagonal (default 0.01)");
-  app.add_option("--correlation-threshold", motion.correlation_threshold, "motion: lambda_c of Eq. 4 (default 0.9)");
-  app.add_option("--epsilon", motion.epsilon, "motion: epsilon of Eq. 5 (default 0.5)");
-  app.add_option("--grow-threshold", motion.grow_threshold, "motion: similarity to join a growing part (default 0.8)");
-  app.add_option("--merge-threshold", motion.merge_threshold, "motion: similarity to merge a fragment into a neighbour (default 0.5)");
-  app.add_option("--min-part", motion.min_part_fraction, "motion: parts under this share of the vertices are fragments (default 0.05)");
-  app.add_option("--split-fraction", motion.split_fraction, "motion: third pass splits parts over this share (default 0.3)");
+  tools::AddMotionFlags(app, motion, "motion: parts under this share of the vertices are fragments (default 0.05)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");

@@ -15,6 +15,7 @@
 #include "io/file_util.h"
 #include "io/input.h"
 #include "tools/mesh_export.h"
+#include "tools/motion_flags.h"
 #include "tools/render.h"
 #include "tools/tool_common.h"
 
@@ -41,13 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "input animation (as for mpca-enc)")->required();
   app.add_option("-o,--output", output, "output directory")->required();
   app.add_option("--passes", passes, "2 = components and region growing, 3 = also split large parts (default 3)")->check(CLI::Range(1, 3));
-  app.add_option("--complexity-threshold", o.complexity_threshold, "delta_c, fraction of the bbox diagonal (default 0.01)");
-  app.add_option("--correlation-threshold", o.correlation_threshold, "lambda_c of Eq. 4 (default 0.9)");
-  app.add_option("--epsilon", o.epsilon, "epsilon of Eq. 5 (default 0.5)");
-  app.add_option("--grow-threshold", o.grow_threshold, "similarity to join a growing part (default 0.8)");
-  app.add_option("--merge-threshold", o.merge_threshold, "similarity to merge a fragment (default 0.5)");
-  app.add_option("--min-part", o.min_part_fraction, "fragment size, share of the vertices (default 0.02; mpca-enc uses 0.05)");
-  app.add_option("--split-fraction", o.split_fraction, "third pass splits parts over this share (default 0.3)");
+  tools::AddMotionFlags(app, o, "parts under this share of the vertices are fragments (default 0.02; mpca-enc: 0.05)");
   app.add_option("--labels", labels, "ground-truth part id per vertex (one per line): report ARI and NMI");
   app.add_option("--fps", fps, "glTF sampling rate (default 30)");
   app.add_option("--clip", clip, "glTF clip (default 0)");
