@@ -1,6 +1,7 @@
 #include "codec/enc_int_stream.h"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <algorithm>
 #include <zstd.h>
@@ -83,23 +84,24 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
   out.U32(a.runs);
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
-  // The two predictors of least estimated entropy are compressed and the
-  // smaller kept: zstd's matches can reverse a small entropy difference.
+  // The two predictors of least estimated entropy are compressed at a fast
+  // level and the smaller wins (zstd's matches can reverse a small entropy
+  // difference); only the winner is compressed at `level`.
   std::vector<std::pair<double, uint8_t>> ranked;
   for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
     ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
   std::sort(ranked.begin(), ranked.end());
-  uint8_t best_predictor = 0, best_width = 0;
-  std::vector<uint8_t> best;
+  uint8_t best_predictor = ranked[0].second, best_width = 0;
+  size_t best_size = SIZE_MAX;
   for (size_t r = 0; r < 2; ++r) {
     uint8_t width = 0;
-    std::vector<uint8_t> packed = Pack(Residuals(a, ranked[r].second), &width, level);
-    if (r == 0 || packed.size() < best.size()) {
-      best = std::move(packed);
+    const size_t size = Pack(Residuals(a, ranked[r].second), &width, std::min(level, 3)).size();
+    if (size < best_size) {
+      best_size = size;
       best_predictor = ranked[r].second;
-      best_width = width;
     }
   }
+  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor), &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));
