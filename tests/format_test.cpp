@@ -68,6 +68,21 @@ const std::vector<uint8_t>& SmallFile() {
   return bytes;
 }
 
+// A released version 2.0 file with parts, shared vertices and part maps.
+const std::vector<uint8_t>& PartsFile() {
+  static const std::vector<uint8_t> bytes =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-medium-v2.0.mpca");
+  return bytes;
+}
+
+// Robustness tests run on a file of each version.
+class EachVersion : public ::testing::TestWithParam<int> {
+ protected:
+  const std::vector<uint8_t>& File() const { return GetParam() == 1 ? SmallFile() : PartsFile(); }
+};
+INSTANTIATE_TEST_SUITE_P(Versions, EachVersion, ::testing::Values(1, 2),
+                         [](const auto& info) { return "v" + std::to_string(info.param); });
+
 }  // namespace
 
 TEST(Crc32, MatchesTheIsoHdlcCheckValue) {
@@ -112,8 +127,9 @@ TEST(Container, LayoutIsAsSpecified) {
   EXPECT_EQ(m, a.frame_count);
 }
 
-TEST(Container, EveryPrefixIsRefusedCleanly) {
-  const auto& file = SmallFile();
+TEST_P(EachVersion, EveryPrefixIsRefusedCleanly) {
+  const auto& file = File();
+  ASSERT_EQ(file[8], GetParam());
   ASSERT_EQ(Open(file), MPCA_OK);
   for (size_t n = 0; n < file.size(); ++n) {
     std::vector<uint8_t> prefix(file.begin(), file.begin() + std::ptrdiff_t(n));
@@ -123,8 +139,8 @@ TEST(Container, EveryPrefixIsRefusedCleanly) {
   }
 }
 
-TEST(Container, AFlippedByteInAnyChunkIsACrcError) {
-  const auto& file = SmallFile();
+TEST_P(EachVersion, AFlippedByteInAnyChunkIsACrcError) {
+  const auto& file = File();
   for (const auto& c : Chunks(file)) {
     // One byte in the payload (or in the header when the payload is empty).
     size_t at = c.offset + format::kChunkHeaderSize + c.payload.size() / 2;
@@ -211,10 +227,11 @@ TEST(Container, HugeHeaderCountsAreRefusedBeforeAllocating) {
   }
 }
 
-TEST(Container, PayloadParsersSurviveBitFlipsWithoutCrc) {
+TEST_P(EachVersion, PayloadParsersSurviveBitFlipsWithoutCrc) {
   // With CRC checking off, every single-bit flip reaches the payload
-  // parsers: each must return a status (or decode), never crash.
-  const auto& file = SmallFile();
+  // parsers: each must return a status (or decode), never crash, and a
+  // file that still opens must reconstruct every frame.
+  const auto& file = File();
   dec::OpenOptions options;
   options.verify_crc = false;
   size_t refused = 0;
@@ -223,7 +240,12 @@ TEST(Container, PayloadParsersSurviveBitFlipsWithoutCrc) {
     bad[i] ^= uint8_t(1u << (i % 8));
     dec::Memory memory(nullptr, uint64_t(1) << 30);
     dec::Model model;
-    if (dec::OpenModel(bad.data(), bad.size(), options, memory, &model) != MPCA_OK) ++refused;
+    if (dec::OpenModel(bad.data(), bad.size(), options, memory, &model) != MPCA_OK) {
+      ++refused;
+    } else {
+      std::vector<float> frame(size_t(model.vertex_count) * 3);
+      for (uint32_t f = 0; f < model.frame_count; f += 13) dec::ReconstructFrame(model, f, frame.data(), 3);
+    }
     dec::FreeModel(memory, &model);
   }
   EXPECT_GT(refused, 0u);
