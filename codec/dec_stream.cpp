@@ -102,6 +102,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
     components += part.component_count;
   }
   if (components != m->component_count) return MPCA_ERROR_MALFORMED;
+  if (memberships > UINT32_MAX) return MPCA_ERROR_MALFORMED;
 
   float* ids = memory.Array<float>(memberships);
   float* weights = memory.Array<float>(memberships);
@@ -110,7 +111,6 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids);
   if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights);
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
-  if (memberships > UINT32_MAX) s = MPCA_ERROR_MALFORMED;
   // Ids strictly ascending in each part and below N; weights positive;
   // every vertex covered.
   uint64_t at = 0;
