@@ -67,6 +67,7 @@ add_library(mpca_encoder STATIC
   codec/enc_motion_analysis.cpp
   codec/enc_segment.cpp
   codec/partition_metrics.cpp
+  codec/baselines/baselines.cpp
 )
 target_include_directories(mpca_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mpca_encoder PUBLIC mpca_decoder Eigen3::Eigen
@@ -102,7 +103,7 @@ if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
   add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/mesh_export.cpp)
   target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mpca_toolkit PUBLIC mpca_io mpca_encoder nlohmann_json::nlohmann_json)
-  foreach(tool enc dec info gen seg)
+  foreach(tool enc dec info gen seg rd)
     add_executable(mpca-${tool} tools/mpca_${tool}.cpp)
     target_link_libraries(mpca-${tool} PRIVATE mpca_toolkit CLI11::CLI11)
     target_compile_options(mpca-${tool} PRIVATE ${MPCA_WARNINGS})

@@ -1,10 +1,12 @@
 // Readers and writers: formats as their users write them, and bad files
 // refused with a message naming the problem.
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
 #include <fstream>
 
+#include "codec/baselines/baselines.h"
 #include "io/file_util.h"
 #include "io/input.h"
 #include "io/obj.h"
@@ -129,4 +131,23 @@ TEST(AtomicFile, NothingIsLeftWhenWritingFails) {
     // destroyed without Commit, as when an exception unwinds
   }
   EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(Baselines, Float32ZstdIsLosslessAndQuantizationIsBounded) {
+  Animation a = test::SmallCreature();
+  baselines::BaselineResult raw = baselines::Float32Zstd(a);
+  EXPECT_EQ(raw.decoded.positions, a.positions);
+  EXPECT_GT(raw.connectivity_bytes, 0u);
+  for (int bits : {8, 12, 16}) {
+    baselines::BaselineResult q = baselines::QuantizedDeltaFrames(a, bits);
+    // Each component is within half a quantization step of the input.
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < a.positions.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], a.positions[i]);
+      hi[i % 3] = std::max(hi[i % 3], a.positions[i]);
+    }
+    for (size_t i = 0; i < a.positions.size(); ++i)
+      ASSERT_LE(std::abs(q.decoded.positions[i] - a.positions[i]), 0.5001 * (hi[i % 3] - lo[i % 3]) / ((1 << bits) - 1) + 1e-6);
+    EXPECT_LT(q.bytes, raw.bytes);
+  }
 }

@@ -126,7 +126,7 @@ TEST(Tools, InputsAreNeverOverwritten) {
 }
 
 TEST(Tools, HelpIsAvailable) {
-  for (const char* tool : {"mpca-enc", "mpca-dec", "mpca-info", "mpca-gen", "mpca-seg"}) {
+  for (const char* tool : {"mpca-enc", "mpca-dec", "mpca-info", "mpca-gen", "mpca-seg", "mpca-rd"}) {
     ToolRun r = Tool(std::string(tool) + " --help");
     EXPECT_EQ(r.exit_code, 0) << tool;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << tool;
@@ -170,4 +170,40 @@ TEST(Tools, SegWritesPartsMeshesAndPictures) {
   EXPECT_NE(std::string(glb.begin(), glb.end()).find("COLOR_0"), std::string::npos);
   std::vector<uint8_t> ply = io::ReadFileBytes(dir + "/out/parts.ply");
   EXPECT_NE(std::string(ply.begin(), ply.end()).find("element vertex " + std::to_string(a.vertex_count)), std::string::npos);
+}
+
+TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
+  const std::string dir = Sample("rd");
+  const std::string cmd = "mpca-rd " + dir + "/c.pc2 -o " + dir + "/rd -q --methods pca motion float32-zstd quantized-delta --targets 1 0.5";
+  ToolRun first = Tool(cmd);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  auto lines = [&] {
+    std::ifstream in(dir + "/rd/rd.csv");
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  std::vector<std::string> rows = lines();
+  ASSERT_EQ(rows.size(), 1u + 2 + 2 + 1 + 5);  // header, pca x2, motion x2, lossless, 5 quantizer widths
+  EXPECT_EQ(rows[0].rfind("input,method,target,bytes,bpvf,bpvf_without_connectivity,kg_percent", 0), 0u);
+  EXPECT_NE(rows[1].find("c,pca,1,"), std::string::npos);
+  std::string svg;
+  {
+    std::ifstream in(dir + "/rd/rd.svg");
+    svg.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("bpvf"), std::string::npos);
+  EXPECT_NE(svg.find("quantized-delta"), std::string::npos);  // legend
+  std::string md;
+  {
+    std::ifstream in(dir + "/rd/summary.md");
+    md.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  EXPECT_NE(md.find("| c | pca |"), std::string::npos);
+  // A second run measures nothing again; a new target adds only its rows.
+  ASSERT_EQ(Tool(cmd).exit_code, 0);
+  EXPECT_EQ(lines(), rows);
+  ASSERT_EQ(Tool(cmd + " 0.2").exit_code, 0);
+  EXPECT_EQ(lines().size(), rows.size() + 2);
 }

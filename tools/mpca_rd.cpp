@@ -1,0 +1,314 @@
+// mpca-rd: rate-distortion sweeps of mpca's methods and of non-PCA
+// baselines on the same inputs, in one run: rd.csv, rd.svg, summary.md.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "codec/baselines/baselines.h"
+#include "codec/decode_animation.h"
+#include "codec/encoder.h"
+#include "format/container_reader.h"
+#include "format/format_shared.h"
+#include "io/file_util.h"
+#include "io/input.h"
+#include "mpca/mpca.h"
+#include "tools/tool_common.h"
+
+namespace fs = std::filesystem;
+using namespace mpca;
+
+namespace {
+
+struct Row {
+  std::string input, method, target;
+  size_t bytes = 0;
+  double bpvf = 0, bpvf_geometry = 0, kg = 0, max_ratio = 0, encode_s = 0, decode_ms_per_frame = 0;
+};
+
+const char* kHeader =
+    "input,method,target,bytes,bpvf,bpvf_without_connectivity,kg_percent,max_error_bbox_ratio,encode_seconds,"
+    "decode_ms_per_frame";
+
+std::string Format(const Row& r) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", r.input.c_str(), r.method.c_str(),
+                r.target.c_str(), r.bytes, r.bpvf, r.bpvf_geometry, r.kg, r.max_ratio, r.encode_s,
+                r.decode_ms_per_frame);
+  return line;
+}
+
+std::vector<Row> ReadRows(const std::string& path) {
+  std::vector<Row> rows;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line) || line != kHeader) return rows;  // absent, or another layout: start over
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    Row r;
+    std::string field;
+    std::vector<std::string> f;
+    while (std::getline(s, field, ',')) f.push_back(field);
+    if (f.size() != 10) continue;
+    r.input = f[0];
+    r.method = f[1];
+    r.target = f[2];
+    r.bytes = size_t(std::stoull(f[3]));
+    r.bpvf = std::stod(f[4]);
+    r.bpvf_geometry = std::stod(f[5]);
+    r.kg = std::stod(f[6]);
+    r.max_ratio = std::stod(f[7]);
+    r.encode_s = std::stod(f[8]);
+    r.decode_ms_per_frame = std::stod(f[9]);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+size_t TopologyBytes(const std::vector<uint8_t>& file) {
+  size_t bytes = 0;
+  format::WalkContainer(file.data(), file.size(), {}, nullptr,
+                        [](void* ctx, const format::ChunkView& c) {
+                          if (c.type == format::kChunkTopology)
+                            *static_cast<size_t*>(ctx) = c.length + format::kChunkHeaderSize + format::kChunkTrailerSize;
+                          return MPCA_OK;
+                        },
+                        &bytes);
+  return bytes;
+}
+
+double DecodeMsPerFrame(const std::vector<uint8_t>& file) {
+  mpca_decoder* d = nullptr;
+  if (mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d) != MPCA_OK) return NAN;
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  std::vector<float> out(size_t(info.vertex_count) * 3);
+  const auto start = std::chrono::steady_clock::now();
+  for (uint32_t f = 0; f < info.frame_count; ++f) mpca_decoder_decode_frame(d, f, out.data(), 12, out.size() * 4);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  mpca_decoder_destroy(d);
+  return ms / info.frame_count;
+}
+
+Row Measure(const std::string& input, const std::string& method, const std::string& target, const Animation& a,
+            size_t bytes, size_t connectivity, const float* decoded, double encode_s, double decode_ms) {
+  Row r;
+  r.input = input;
+  r.method = method;
+  r.target = target;
+  r.bytes = bytes;
+  r.bpvf = Bpvf(bytes, a.vertex_count, a.frame_count);
+  r.bpvf_geometry = Bpvf(bytes - connectivity, a.vertex_count, a.frame_count);
+  ErrorReport e = MeasureError(a, decoded);
+  r.kg = e.kg_percent;
+  r.max_ratio = e.max_error_ratio;
+  r.encode_s = encode_s;
+  r.decode_ms_per_frame = decode_ms;
+  return r;
+}
+
+// bpvf of `method` at KG `kg`, interpolated in log KG between the two
+// nearest measured points; NAN outside the measured range.
+double BpvfAt(const std::vector<Row>& rows, const std::string& input, const std::string& method, double kg) {
+  std::vector<std::pair<double, double>> points;
+  for (const Row& r : rows)
+    if (r.input == input && r.method == method && r.kg > 0) points.push_back({std::log(r.kg), r.bpvf});
+  std::sort(points.begin(), points.end());
+  const double x = std::log(kg);
+  for (size_t i = 0; i + 1 < points.size(); ++i)
+    if (points[i].first <= x && x <= points[i + 1].first) {
+      const double t = (x - points[i].first) / std::max(1e-12, points[i + 1].first - points[i].first);
+      return points[i].second + t * (points[i + 1].second - points[i].second);
+    }
+  for (const Row& r : rows)  // a lossless method is at every error
+    if (r.input == input && r.method == method && r.kg == 0) return r.bpvf;
+  return NAN;
+}
+
+std::string Summary(const std::vector<Row>& rows, const std::vector<std::string>& inputs,
+                    const std::vector<std::string>& methods) {
+  std::string md = "# Rate-distortion summary\n\nbpvf (whole file) at equal KG error, interpolated between measured "
+                   "points in log KG; in brackets the ratio to `pca` (lower is better).\n\n| input | method | bpvf @ 0.5 % | bpvf @ 0.1 % |\n|---|---|---|---|\n";
+  char cell[64];
+  for (const auto& in : inputs)
+    for (const auto& m : methods) {
+      md += "| " + in + " | " + m + " |";
+      for (double kg : {0.5, 0.1}) {
+        const double b = BpvfAt(rows, in, m, kg), p = BpvfAt(rows, in, "pca", kg);
+        if (std::isnan(b)) std::snprintf(cell, sizeof cell, " — |");
+        else if (std::isnan(p)) std::snprintf(cell, sizeof cell, " %.3f |", b);
+        else std::snprintf(cell, sizeof cell, " %.3f (%.2f) |", b, b / p);
+        md += cell;
+      }
+      md += "\n";
+    }
+  md += "\nRead bpvf as bits per vertex per frame (raw float32 is 96) and KG error as the error relative to the "
+        "motion's spread, in percent (Karni & Gotsman 2004).\n";
+  return md;
+}
+
+std::string Svg(const std::vector<Row>& rows, const std::vector<std::string>& inputs,
+                const std::vector<std::string>& methods) {
+  const int panel_w = 420, panel_h = 320, columns = 2, margin = 55;
+  const int rows_n = int((inputs.size() + columns - 1) / columns);
+  const int legend_h = 30 + 18 * int(methods.size());
+  std::string svg;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' "
+                "font-size='12'>\n<rect width='100%%' height='100%%' fill='white'/>\n",
+                columns * panel_w, rows_n * panel_h + legend_h);
+  svg += buf;
+  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f"};
+  for (size_t p = 0; p < inputs.size(); ++p) {
+    const int ox = int(p % columns) * panel_w, oy = int(p / columns) * panel_h;
+    double xmax = 0, ymin = INFINITY, ymax = -INFINITY;
+    for (const Row& r : rows)
+      if (r.input == inputs[p] && r.kg > 0) {
+        xmax = std::max(xmax, r.bpvf);
+        ymin = std::min(ymin, std::log10(r.kg));
+        ymax = std::max(ymax, std::log10(r.kg));
+      }
+    if (!(xmax > 0)) continue;
+    ymin = std::floor(ymin);
+    ymax = std::max(std::ceil(ymax), ymin + 1);
+    const double w = panel_w - margin - 15, h = panel_h - margin - 30;
+    auto X = [&](double v) { return ox + margin + v / xmax * w; };
+    auto Y = [&](double lk) { return oy + 25 + (ymax - lk) / (ymax - ymin) * h; };
+    std::snprintf(buf, sizeof buf, "<text x='%d' y='%d' font-weight='bold'>%s</text>\n", ox + margin, oy + 16, inputs[p].c_str());
+    svg += buf;
+    std::snprintf(buf, sizeof buf, "<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='none' stroke='black'/>\n",
+                  X(0), Y(ymax), w, h);
+    svg += buf;
+    for (double e = ymin; e <= ymax + 1e-9; e += 1) {  // decades of KG
+      std::snprintf(buf, sizeof buf,
+                    "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#ddd'/><text x='%.1f' y='%.1f' "
+                    "text-anchor='end'>%g</text>\n",
+                    X(0), Y(e), X(xmax), Y(e), X(0) - 4, Y(e) + 4, std::pow(10.0, e));
+      svg += buf;
+    }
+    for (int t = 0; t <= 4; ++t) {
+      std::snprintf(buf, sizeof buf, "<text x='%.1f' y='%.1f' text-anchor='middle'>%.2g</text>\n", X(xmax * t / 4),
+                    Y(ymin) + 16, xmax * t / 4);
+      svg += buf;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "<text x='%.1f' y='%.1f' text-anchor='middle'>bpvf (bits per vertex per frame)</text>\n"
+                  "<text transform='translate(%d,%.1f) rotate(-90)' text-anchor='middle'>KG error %% (log)</text>\n",
+                  X(xmax / 2), Y(ymin) + 30, ox + 14, Y((ymin + ymax) / 2));
+    svg += buf;
+    for (size_t mi = 0; mi < methods.size(); ++mi) {
+      std::vector<std::pair<double, double>> pts;
+      for (const Row& r : rows)
+        if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0) pts.push_back({r.bpvf, std::log10(r.kg)});
+      std::sort(pts.begin(), pts.end());
+      if (pts.empty()) continue;
+      svg += "<polyline fill='none' stroke-width='2' stroke='" + std::string(colours[mi % 8]) + "' points='";
+      for (auto [x, y] : pts) {
+        std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X(x), Y(y));
+        svg += buf;
+      }
+      svg += "'/>\n";
+    }
+  }
+  const int ly = rows_n * panel_h + 10;
+  svg += "<text x='10' y='" + std::to_string(ly + 10) + "' font-weight='bold'>methods</text>\n";
+  for (size_t mi = 0; mi < methods.size(); ++mi) {
+    std::snprintf(buf, sizeof buf,
+                  "<line x1='10' y1='%zu' x2='40' y2='%zu' stroke='%s' stroke-width='3'/><text x='46' y='%zu'>%s</text>\n",
+                  ly + 25 + 18 * mi, ly + 25 + 18 * mi, colours[mi % 8], ly + 29 + 18 * mi, methods[mi].c_str());
+    svg += buf;
+  }
+  return svg + "</svg>\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mpca-rd: rate-distortion sweeps of mpca's methods against single-pass PCA and non-PCA baselines,\n"
+               "on the same inputs in one run. Writes DIR/rd.csv, DIR/rd.svg and DIR/summary.md; rows already in\n"
+               "DIR/rd.csv are kept and not measured again."};
+  std::vector<std::string> inputs;
+  std::string output;
+  std::vector<double> targets = {2, 1, 0.5, 0.2, 0.1, 0.05};
+  std::vector<std::string> methods = {"pca", "motion", "motion3", "float32-zstd", "quantized-delta"};
+  double fps = 30;
+  std::string clip = "0";
+  bool quiet = false;
+  app.add_option("inputs", inputs, "input animations (as for mpca-enc)")->required();
+  app.add_option("-o,--output", output, "output directory")->required();
+  app.add_option("--targets", targets, "KG targets in percent for mpca's methods (default 2 1 0.5 0.2 0.1 0.05)");
+  app.add_option("--methods", methods, "pca, motion (two passes), motion3 (three passes), float32-zstd, quantized-delta");
+  app.add_option("--fps", fps, "glTF sampling rate (default 30)");
+  app.add_option("--clip", clip, "glTF clip (default 0)");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  return tools::RunTool("mpca-rd", [&] {
+    for (const auto& m : methods)
+      if (m != "pca" && m != "motion" && m != "motion3" && m != "float32-zstd" && m != "quantized-delta")
+        throw Error("unknown method " + m);
+    fs::create_directories(output);
+    const std::string csv = (fs::path(output) / "rd.csv").string();
+    std::vector<Row> rows = ReadRows(csv);
+    std::set<std::string> done;
+    for (const Row& r : rows) done.insert(r.input + "|" + r.method + "|" + r.target);
+    tools::Progress progress("mpca-rd", !quiet);
+    std::vector<std::string> names;
+    for (const auto& path : inputs) {
+      const std::string name = fs::path(path).stem().string();
+      names.push_back(name);
+      io::InputOptions in;
+      in.fps = fps;
+      in.clip = clip;
+      const Animation a = io::ReadAnimation(path, in);
+      auto save = [&](const Row& r) {
+        rows.push_back(r);
+        done.insert(r.input + "|" + r.method + "|" + r.target);
+        std::string text = std::string(kHeader) + "\n";
+        for (const Row& row : rows) text += Format(row) + "\n";
+        io::WriteFileAtomically(csv, std::vector<uint8_t>(text.begin(), text.end()));  // after every row: resumable
+      };
+      for (const auto& method : methods) {
+        std::vector<std::string> points;
+        if (method == "float32-zstd") points = {"lossless"};
+        else if (method == "quantized-delta") points = {"q8", "q10", "q12", "q14", "q16"};
+        else for (double t : targets) { char b[32]; std::snprintf(b, sizeof b, "%g", t); points.push_back(b); }
+        for (const auto& point : points) {
+          if (done.count(name + "|" + method + "|" + point)) continue;
+          progress(name + ": " + method + " " + point);
+          const auto start = std::chrono::steady_clock::now();
+          if (method == "float32-zstd" || method == "quantized-delta") {
+            baselines::BaselineResult b = method == "float32-zstd" ? baselines::Float32Zstd(a)
+                                                                   : baselines::QuantizedDeltaFrames(a, std::stoi(point.substr(1)));
+            const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            save(Measure(name, method, point, a, b.bytes, b.connectivity_bytes, b.decoded.positions.data(),
+                         seconds - b.decode_seconds, 1000 * b.decode_seconds / a.frame_count));
+            continue;
+          }
+          EncodeOptions o;
+          o.target_error = std::stod(point);
+          o.method = method == "pca" ? Method::kPca : Method::kMotion;
+          o.passes = method == "motion" ? 2 : 3;
+          EncodeResult r = method == "pca" ? EncodePca(a, o) : EncodeMotion(a, o);
+          const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          Animation d = DecodeAnimation(r.bytes, name);
+          save(Measure(name, method, point, a, r.bytes.size(), TopologyBytes(r.bytes), d.positions.data(), seconds,
+                       DecodeMsPerFrame(r.bytes)));
+        }
+      }
+    }
+    const std::string md = Summary(rows, names, methods), svg = Svg(rows, names, methods);
+    io::WriteFileAtomically((fs::path(output) / "summary.md").string(), std::vector<uint8_t>(md.begin(), md.end()));
+    io::WriteFileAtomically((fs::path(output) / "rd.svg").string(), std::vector<uint8_t>(svg.begin(), svg.end()));
+    if (!quiet) std::printf("%s", md.c_str());
+    return 0;
+  });
+}
