@@ -195,6 +195,9 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("bpvf"), std::string::npos);
   EXPECT_NE(svg.find("quantized-delta"), std::string::npos);  // legend
+  std::vector<uint8_t> png = io::ReadFileBytes(dir + "/rd/rd.png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(0, std::memcmp(png.data(), "\x89PNG\r\n\x1a\n", 8));
   std::string md;
   {
     std::ifstream in(dir + "/rd/summary.md");

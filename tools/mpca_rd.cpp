@@ -20,6 +20,8 @@
 #include "io/file_util.h"
 #include "io/input.h"
 #include "mpca/mpca.h"
+#include "tools/plot_canvas.h"
+#include "tools/render.h"
 #include "tools/tool_common.h"
 
 namespace fs = std::filesystem;
@@ -154,21 +156,24 @@ std::string Summary(const std::vector<Row>& rows, const std::vector<std::string>
   return md;
 }
 
-std::string Svg(const std::vector<Row>& rows, const std::vector<std::string>& inputs,
-                const std::vector<std::string>& methods) {
-  const int panel_w = 420, panel_h = 320, columns = 2, margin = 55;
-  const int rows_n = int((inputs.size() + columns - 1) / columns);
-  const int legend_h = 30 + 18 * int(methods.size());
-  std::string svg;
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "<svg xmlns='http://www.w3.org/2000/svg' width='%d' height='%d' font-family='sans-serif' "
-                "font-size='12'>\n<rect width='100%%' height='100%%' fill='white'/>\n",
-                columns * panel_w, rows_n * panel_h + legend_h);
-  svg += buf;
+struct PlotSize {
+  int width, height;
+};
+constexpr int kPanelW = 420, kPanelH = 320, kColumns = 2, kMargin = 60;
+
+PlotSize PlotSizeFor(size_t inputs, size_t methods) {
+  const int rows = int((inputs + kColumns - 1) / kColumns);
+  return {kColumns * kPanelW, rows * kPanelH + 30 + 18 * int(methods)};
+}
+
+// One panel per input: bpvf across, KG error (log) up, a curve per method.
+void DrawPlot(const std::vector<Row>& rows, const std::vector<std::string>& inputs,
+              const std::vector<std::string>& methods, tools::Canvas& canvas) {
+  using tools::Anchor;
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f"};
+  char label[64];
   for (size_t p = 0; p < inputs.size(); ++p) {
-    const int ox = int(p % columns) * panel_w, oy = int(p / columns) * panel_h;
+    const int ox = int(p % kColumns) * kPanelW, oy = int(p / kColumns) * kPanelH;
     double xmax = 0, ymin = INFINITY, ymax = -INFINITY;
     for (const Row& r : rows)
       if (r.input == inputs[p] && r.kg > 0) {
@@ -179,61 +184,44 @@ std::string Svg(const std::vector<Row>& rows, const std::vector<std::string>& in
     if (!(xmax > 0)) continue;
     ymin = std::floor(ymin);
     ymax = std::max(std::ceil(ymax), ymin + 1);
-    const double w = panel_w - margin - 15, h = panel_h - margin - 30;
-    auto X = [&](double v) { return ox + margin + v / xmax * w; };
+    const double w = kPanelW - kMargin - 15, h = kPanelH - kMargin - 30;
+    auto X = [&](double v) { return ox + kMargin + v / xmax * w; };
     auto Y = [&](double lk) { return oy + 25 + (ymax - lk) / (ymax - ymin) * h; };
-    std::snprintf(buf, sizeof buf, "<text x='%d' y='%d' font-weight='bold'>%s</text>\n", ox + margin, oy + 16, inputs[p].c_str());
-    svg += buf;
-    std::snprintf(buf, sizeof buf, "<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='none' stroke='black'/>\n",
-                  X(0), Y(ymax), w, h);
-    svg += buf;
+    canvas.Text(ox + kMargin, oy + 16, inputs[p], Anchor::kStart, true);
     for (double e = ymin; e <= ymax + 1e-9; e += 1) {  // decades of KG
-      std::snprintf(buf, sizeof buf,
-                    "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#ddd'/><text x='%.1f' y='%.1f' "
-                    "text-anchor='end'>%g</text>\n",
-                    X(0), Y(e), X(xmax), Y(e), X(0) - 4, Y(e) + 4, std::pow(10.0, e));
-      svg += buf;
+      canvas.Line(X(0), Y(e), X(xmax), Y(e), "#dddddd", 1);
+      std::snprintf(label, sizeof label, "%g", std::pow(10.0, e));
+      canvas.Text(X(0) - 4, Y(e) + 4, label, Anchor::kEnd, false);
     }
     for (int t = 0; t <= 4; ++t) {
-      std::snprintf(buf, sizeof buf, "<text x='%.1f' y='%.1f' text-anchor='middle'>%.2g</text>\n", X(xmax * t / 4),
-                    Y(ymin) + 16, xmax * t / 4);
-      svg += buf;
+      std::snprintf(label, sizeof label, "%.2g", xmax * t / 4);
+      canvas.Text(X(xmax * t / 4), Y(ymin) + 16, label, Anchor::kMiddle, false);
     }
-    std::snprintf(buf, sizeof buf,
-                  "<text x='%.1f' y='%.1f' text-anchor='middle'>bpvf (bits per vertex per frame)</text>\n"
-                  "<text transform='translate(%d,%.1f) rotate(-90)' text-anchor='middle'>KG error %% (log)</text>\n",
-                  X(xmax / 2), Y(ymin) + 30, ox + 14, Y((ymin + ymax) / 2));
-    svg += buf;
+    canvas.Box(X(0), Y(ymax), w, h, "#000000");
+    canvas.Text(X(xmax / 2), Y(ymin) + 32, "bpvf (bits per vertex per frame)", Anchor::kMiddle, false);
+    canvas.Text(ox + 16, Y((ymin + ymax) / 2), "KG error % (log)", Anchor::kMiddle, false, true);
     for (size_t mi = 0; mi < methods.size(); ++mi) {
       std::vector<std::pair<double, double>> pts;
       for (const Row& r : rows)
         if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0) pts.push_back({r.bpvf, std::log10(r.kg)});
       std::sort(pts.begin(), pts.end());
-      if (pts.empty()) continue;
-      svg += "<polyline fill='none' stroke-width='2' stroke='" + std::string(colours[mi % 8]) + "' points='";
-      for (auto [x, y] : pts) {
-        std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X(x), Y(y));
-        svg += buf;
-      }
-      svg += "'/>\n";
+      for (auto& pt : pts) pt = {X(pt.first), Y(pt.second)};
+      canvas.Polyline(pts, colours[mi % 8], 2);
     }
   }
-  const int ly = rows_n * panel_h + 10;
-  svg += "<text x='10' y='" + std::to_string(ly + 10) + "' font-weight='bold'>methods</text>\n";
+  const double ly = PlotSizeFor(inputs.size(), methods.size()).height - 18.0 * methods.size() - 20;
+  canvas.Text(10, ly, "methods", Anchor::kStart, true);
   for (size_t mi = 0; mi < methods.size(); ++mi) {
-    std::snprintf(buf, sizeof buf,
-                  "<line x1='10' y1='%zu' x2='40' y2='%zu' stroke='%s' stroke-width='3'/><text x='46' y='%zu'>%s</text>\n",
-                  ly + 25 + 18 * mi, ly + 25 + 18 * mi, colours[mi % 8], ly + 29 + 18 * mi, methods[mi].c_str());
-    svg += buf;
+    canvas.Line(10, ly + 14 + 18 * mi, 40, ly + 14 + 18 * mi, colours[mi % 8], 3);
+    canvas.Text(46, ly + 18 + 18 * mi, methods[mi], Anchor::kStart, false);
   }
-  return svg + "</svg>\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"mpca-rd: rate-distortion sweeps of mpca's methods against single-pass PCA and non-PCA baselines,\n"
-               "on the same inputs in one run. Writes DIR/rd.csv, DIR/rd.svg and DIR/summary.md; rows already in\n"
+               "on the same inputs in one run. Writes DIR/rd.csv, DIR/rd.svg, DIR/rd.png and DIR/summary.md; rows already in\n"
                "DIR/rd.csv are kept and not measured again."};
   std::vector<std::string> inputs;
   std::string output;
@@ -305,9 +293,16 @@ int main(int argc, char** argv) {
         }
       }
     }
-    const std::string md = Summary(rows, names, methods), svg = Svg(rows, names, methods);
+    const std::string md = Summary(rows, names, methods);
     io::WriteFileAtomically((fs::path(output) / "summary.md").string(), std::vector<uint8_t>(md.begin(), md.end()));
-    io::WriteFileAtomically((fs::path(output) / "rd.svg").string(), std::vector<uint8_t>(svg.begin(), svg.end()));
+    const PlotSize size = PlotSizeFor(names.size(), methods.size());
+    tools::SvgCanvas svg(size.width, size.height);
+    DrawPlot(rows, names, methods, svg);
+    const std::string svg_text = svg.Finish();
+    io::WriteFileAtomically((fs::path(output) / "rd.svg").string(), std::vector<uint8_t>(svg_text.begin(), svg_text.end()));
+    tools::RasterCanvas png(size.width, size.height);
+    DrawPlot(rows, names, methods, png);
+    tools::WritePng((fs::path(output) / "rd.png").string(), png.image());
     if (!quiet) std::printf("%s", md.c_str());
     return 0;
   });
