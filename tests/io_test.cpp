@@ -133,7 +133,7 @@ TEST(AtomicFile, NothingIsLeftWhenWritingFails) {
   EXPECT_TRUE(fs::is_empty(dir));
 }
 
-TEST(Baselines, Float32ZstdIsLosslessAndQuantizationIsBounded) {
+TEST(Baselines, LosslessQuantizedAndDracoBaselines) {
   Animation a = test::SmallCreature();
   baselines::BaselineResult raw = baselines::Float32Zstd(a);
   EXPECT_EQ(raw.decoded.positions, a.positions);
@@ -149,5 +149,16 @@ TEST(Baselines, Float32ZstdIsLosslessAndQuantizationIsBounded) {
     for (size_t i = 0; i < a.positions.size(); ++i)
       ASSERT_LE(std::abs(q.decoded.positions[i] - a.positions[i]), 0.5001 * (hi[i % 3] - lo[i % 3]) / ((1 << bits) - 1) + 1e-6);
     EXPECT_LT(q.bytes, raw.bytes);
+    // With I-frames every 7 frames the positions are the same, the stream larger.
+    baselines::BaselineResult ip = baselines::QuantizedDeltaFrames(a, bits, 7);
+    EXPECT_EQ(ip.decoded.positions, q.decoded.positions);
+    EXPECT_GE(ip.bytes, q.bytes);
   }
+  // Draco per frame: within half a step of its per-frame grid, vertex order kept.
+  baselines::BaselineResult draco = baselines::DracoPerFrame(a, 12);
+  double worst = 0;
+  for (size_t i = 0; i < a.positions.size(); ++i) worst = std::max(worst, double(std::abs(draco.decoded.positions[i] - a.positions[i])));
+  EXPECT_LT(worst, 4.0 * 1.0 / 4095 * 10);  // the creature spans under 10 units
+  EXPECT_GT(draco.connectivity_bytes, 0u);
+  EXPECT_LT(draco.bytes, raw.bytes);
 }

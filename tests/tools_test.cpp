@@ -174,7 +174,7 @@ TEST(Tools, SegWritesPartsMeshesAndPictures) {
 
 TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   const std::string dir = Sample("rd");
-  const std::string cmd = "mpca-rd " + dir + "/c.pc2 -o " + dir + "/rd -q --methods pca motion float32-zstd quantized-delta --targets 1 0.5";
+  const std::string cmd = "mpca-rd " + dir + "/c.pc2 -o " + dir + "/rd -q --methods pca motion float32-zstd gltf-quantized16 iframe-pframe draco-per-frame --targets 1 0.5";
   ToolRun first = Tool(cmd);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   auto lines = [&] {
@@ -184,7 +184,8 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
     return out;
   };
   std::vector<std::string> rows = lines();
-  ASSERT_EQ(rows.size(), 1u + 2 + 2 + 1 + 5);  // header, pca x2, motion x2, lossless, 5 quantizer widths
+  // header, pca x2, motion x2, lossless, q16, then 5 widths each for I+P frames and Draco
+  ASSERT_EQ(rows.size(), 1u + 2 + 2 + 1 + 1 + 5 + 5);
   EXPECT_EQ(rows[0].rfind("input,method,target,bytes,bpvf,bpvf_without_connectivity,kg_percent", 0), 0u);
   EXPECT_NE(rows[1].find("c,pca,1,"), std::string::npos);
   std::string svg;
@@ -194,7 +195,7 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   }
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("bpvf"), std::string::npos);
-  EXPECT_NE(svg.find("quantized-delta"), std::string::npos);  // legend
+  EXPECT_NE(svg.find("draco-per-frame"), std::string::npos);  // legend
   std::vector<uint8_t> png = io::ReadFileBytes(dir + "/rd/rd.png");
   ASSERT_GT(png.size(), 8u);
   EXPECT_EQ(0, std::memcmp(png.data(), "\x89PNG\r\n\x1a\n", 8));

@@ -226,23 +226,26 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string output;
   std::vector<double> targets = {2, 1, 0.5, 0.2, 0.1, 0.05};
-  std::vector<std::string> methods = {"pca", "motion", "motion3", "float32-zstd", "quantized-delta"};
+  std::vector<std::string> methods = {"pca", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe", "draco-per-frame"};
   double fps = 30;
   std::string clip = "0";
   bool quiet = false;
   app.add_option("inputs", inputs, "input animations (as for mpca-enc)")->required();
   app.add_option("-o,--output", output, "output directory")->required();
   app.add_option("--targets", targets, "KG targets in percent for mpca's methods (default 2 1 0.5 0.2 0.1 0.05)");
-  app.add_option("--methods", methods, "pca, motion (two passes), motion3 (three passes), float32-zstd, quantized-delta");
+  app.add_option("--methods", methods,
+                 "pca, motion (two passes), motion3 (three passes), and the baselines float32-zstd, gltf-quantized16, "
+                 "iframe-pframe, draco-per-frame");
   app.add_option("--fps", fps, "glTF sampling rate (default 30)");
   app.add_option("--clip", clip, "glTF clip (default 0)");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
   CLI11_PARSE(app, argc, argv);
 
   return tools::RunTool("mpca-rd", [&] {
+    const std::set<std::string> known = {"pca", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe",
+                                         "draco-per-frame"};
     for (const auto& m : methods)
-      if (m != "pca" && m != "motion" && m != "motion3" && m != "float32-zstd" && m != "quantized-delta")
-        throw Error("unknown method " + m);
+      if (!known.count(m)) throw Error("unknown method " + m + " (see --help)");
     fs::create_directories(output);
     const std::string csv = (fs::path(output) / "rd.csv").string();
     std::vector<Row> rows = ReadRows(csv);
@@ -267,15 +270,21 @@ int main(int argc, char** argv) {
       for (const auto& method : methods) {
         std::vector<std::string> points;
         if (method == "float32-zstd") points = {"lossless"};
-        else if (method == "quantized-delta") points = {"q8", "q10", "q12", "q14", "q16"};
+        else if (method == "gltf-quantized16") points = {"q16"};
+        else if (method == "iframe-pframe" || method == "draco-per-frame") points = {"q8", "q10", "q12", "q14", "q16"};
         else for (double t : targets) { char b[32]; std::snprintf(b, sizeof b, "%g", t); points.push_back(b); }
         for (const auto& point : points) {
           if (done.count(name + "|" + method + "|" + point)) continue;
           progress(name + ": " + method + " " + point);
           const auto start = std::chrono::steady_clock::now();
-          if (method == "float32-zstd" || method == "quantized-delta") {
-            baselines::BaselineResult b = method == "float32-zstd" ? baselines::Float32Zstd(a)
-                                                                   : baselines::QuantizedDeltaFrames(a, std::stoi(point.substr(1)));
+          if (point[0] == 'q' || point == "lossless") {
+            // I-frames once a second at the sequence's rate, as engine caches seek.
+            const int bits = point == "lossless" ? 0 : std::stoi(point.substr(1));
+            const uint32_t interval = uint32_t(std::max(1.0, std::round(a.fps)));
+            baselines::BaselineResult b = method == "float32-zstd"       ? baselines::Float32Zstd(a)
+                                          : method == "gltf-quantized16" ? baselines::QuantizedDeltaFrames(a, bits)
+                                          : method == "iframe-pframe"    ? baselines::QuantizedDeltaFrames(a, bits, interval)
+                                                                         : baselines::DracoPerFrame(a, bits);
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             save(Measure(name, method, point, a, b.bytes, b.connectivity_bytes, b.decoded.positions.data(),
                          seconds - b.decode_seconds, 1000 * b.decode_seconds / a.frame_count));

@@ -6,6 +6,9 @@
 #include <cstring>
 #include <stdexcept>
 #include <zstd.h>
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/mesh/mesh.h>
 
 namespace mpca::baselines {
 namespace {
@@ -55,7 +58,7 @@ BaselineResult Float32Zstd(const Animation& a) {
   return r;
 }
 
-BaselineResult QuantizedDeltaFrames(const Animation& a, int bits) {
+BaselineResult QuantizedDeltaFrames(const Animation& a, int bits, uint32_t iframe_interval) {
   if (bits < 2 || bits > 16) throw std::invalid_argument("bits must be in [2, 16]");
   BaselineResult r;
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -75,7 +78,8 @@ BaselineResult QuantizedDeltaFrames(const Animation& a, int bits) {
         const size_t src = size_t(f) * per_frame + 3 * v + size_t(c);
         const size_t dst = size_t(f) * per_frame + size_t(c) * a.vertex_count + v;
         q[dst] = uint16_t(std::lround((a.positions[src] - lo[c]) / scale[c]));
-        deltas[dst] = uint16_t(q[dst] - (f ? q[dst - per_frame] : 0));
+        const bool iframe = f == 0 || (iframe_interval && f % iframe_interval == 0);
+        deltas[dst] = uint16_t(q[dst] - (iframe ? 0 : q[dst - per_frame]));
       }
   const auto packed = Compress(deltas.data(), deltas.size() * 2);
   const auto faces = Compress(a.triangles.data(), a.triangles.size() * 4);
@@ -86,13 +90,71 @@ BaselineResult QuantizedDeltaFrames(const Animation& a, int bits) {
   auto raw = Decompress(packed, deltas.size() * 2);
   std::vector<uint16_t> d(deltas.size());
   std::memcpy(d.data(), raw.data(), raw.size());
-  for (size_t i = per_frame; i < d.size(); ++i) d[i] = uint16_t(d[i] + d[i - per_frame]);
+  for (uint32_t f = 1; f < a.frame_count; ++f) {
+    if (iframe_interval && f % iframe_interval == 0) continue;
+    for (size_t i = size_t(f) * per_frame; i < size_t(f + 1) * per_frame; ++i) d[i] = uint16_t(d[i] + d[i - per_frame]);
+  }
   for (uint32_t f = 0; f < a.frame_count; ++f)
     for (uint32_t v = 0; v < a.vertex_count; ++v)
       for (int c = 0; c < 3; ++c)
         r.decoded.positions[size_t(f) * per_frame + 3 * v + size_t(c)] =
             float(lo[c] + scale[c] * d[size_t(f) * per_frame + size_t(c) * a.vertex_count + v]);
   r.decode_seconds = Seconds(start);
+  return r;
+}
+
+namespace {
+
+std::unique_ptr<draco::Mesh> DracoMesh(const Animation& a, const float* positions) {
+  auto mesh = std::make_unique<draco::Mesh>();
+  mesh->set_num_points(a.vertex_count);
+  draco::GeometryAttribute pos;
+  pos.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, 12, 0);
+  const int att = mesh->AddAttribute(pos, true, a.vertex_count);
+  for (uint32_t i = 0; i < a.vertex_count; ++i)
+    mesh->attribute(att)->SetAttributeValue(draco::AttributeValueIndex(i), positions + 3 * i);
+  for (size_t t = 0; t + 2 < a.triangles.size(); t += 3)
+    mesh->AddFace({draco::PointIndex(a.triangles[t]), draco::PointIndex(a.triangles[t + 1]),
+                   draco::PointIndex(a.triangles[t + 2])});
+  return mesh;
+}
+
+size_t DracoSize(const draco::Mesh& mesh, int bits, int method, draco::EncoderBuffer* out) {
+  draco::Encoder encoder;
+  encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
+  encoder.SetEncodingMethod(method);
+  if (!encoder.EncodeMeshToBuffer(mesh, out).ok()) throw std::runtime_error("Draco could not encode a frame");
+  return out->size();
+}
+
+}  // namespace
+
+BaselineResult DracoPerFrame(const Animation& a, int bits) {
+  BaselineResult r;
+  r.decoded = Shell(a);
+  // Connectivity: the first frame's mesh with every position equal.
+  std::vector<float> flat(size_t(a.vertex_count) * 3, 0.0f);
+  draco::EncoderBuffer scratch;
+  r.connectivity_bytes = DracoSize(*DracoMesh(a, flat.data()), bits, draco::MESH_EDGEBREAKER_ENCODING, &scratch);
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    auto mesh = DracoMesh(a, a.Frame(f));
+    draco::EncoderBuffer edgebreaker, sequential;
+    const size_t size = DracoSize(*mesh, bits, draco::MESH_EDGEBREAKER_ENCODING, &edgebreaker);
+    r.bytes += f == 0 ? size : size - std::min(size, r.connectivity_bytes);
+    // Quantized positions do not depend on the connectivity coder, and the
+    // sequential coder keeps vertex order: decode that to measure.
+    DracoSize(*mesh, bits, draco::MESH_SEQUENTIAL_ENCODING, &sequential);
+    const auto start = std::chrono::steady_clock::now();
+    draco::DecoderBuffer in;
+    in.Init(sequential.data(), sequential.size());
+    draco::Decoder decoder;
+    auto decoded = decoder.DecodeMeshFromBuffer(&in);
+    if (!decoded.ok()) throw std::runtime_error("Draco could not decode a frame");
+    const draco::PointAttribute* p = decoded.value()->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+    for (uint32_t i = 0; i < a.vertex_count; ++i)
+      p->GetMappedValue(draco::PointIndex(i), r.decoded.Frame(f) + 3 * i);
+    r.decode_seconds += Seconds(start);
+  }
   return r;
 }
 

@@ -22,8 +22,17 @@ struct BaselineResult {
 BaselineResult Float32Zstd(const Animation& animation);
 
 // Positions quantized to `bits` per component over the sequence's bounding
-// box (as KHR_mesh_quantization does with 16), each frame coded as the
-// difference from the previous one, zstd-compressed: a keyframe cache.
-BaselineResult QuantizedDeltaFrames(const Animation& animation, int bits);
+// box, each frame coded as the difference from the previous one (a new
+// I-frame, coded as is, every `iframe_interval` frames; 0 = only the
+// first), zstd-compressed. With 16 bits and no interval this is a
+// KHR_mesh_quantization-style morph cache; with an interval, an engine's
+// geometry cache with random access at I-frames.
+BaselineResult QuantizedDeltaFrames(const Animation& animation, int bits, uint32_t iframe_interval = 0);
+
+// Every frame a Draco mesh (Edgebreaker, default speed) with `bits`-bit
+// positions, as a Draco user ships a sequence today; connectivity is
+// counted once (the size of the first frame's mesh with constant
+// positions is taken off every later frame).
+BaselineResult DracoPerFrame(const Animation& animation, int bits);
 
 }  // namespace mpca::baselines
