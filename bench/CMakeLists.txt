@@ -6,3 +6,7 @@ target_compile_definitions(mpca_bench PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_
 add_executable(mpca_tune_motion tune_motion.cpp)
 target_link_libraries(mpca_tune_motion PRIVATE mpca_toolkit)
 target_compile_definitions(mpca_tune_motion PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}")
+
+add_executable(mpca_encode_memory encode_memory.cpp)
+target_link_libraries(mpca_encode_memory PRIVATE mpca_toolkit)
+target_compile_definitions(mpca_encode_memory PRIVATE MPCA_SHARED_CORPUS="${MPCA_SHARED_CORPUS}")

@@ -4,6 +4,8 @@
 // case), else the generated creature. Figures go to bench/results.md.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Core>
+#include <cstring>
 #include <filesystem>
 
 #include "codec/enc_mesh_graph.h"
@@ -88,6 +90,75 @@ void BM_DecodeFrame(benchmark::State& state) {
   mpca_decoder_destroy(d);
 }
 BENCHMARK(BM_DecodeFrame);
+
+// The whole sequence, frame after frame, into one buffer.
+void BM_DecodeSequence(benchmark::State& state) {
+  mpca_decoder* d = nullptr;
+  if (mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d) != MPCA_OK) {
+    state.SkipWithError("decoder_create failed");
+    return;
+  }
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
+  for (auto _ : state) {
+    for (uint32_t f = 0; f < info.frame_count; ++f)
+      mpca_decoder_decode_frame(d, f, out.data() + size_t(f) * info.vertex_count * 3, 12, size_t(info.vertex_count) * 12);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * info.frame_count * double(state.iterations()),
+                                                    benchmark::Counter::kIsRate);
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(out.size() * 4));
+  mpca_decoder_destroy(d);
+}
+BENCHMARK(BM_DecodeSequence)->Unit(benchmark::kMillisecond);
+
+// Rooflines for one frame of the same file: a plain Eigen float product of
+// the same total shape (3N x K bases times K coefficients, plus the mean),
+// and a memcpy of the output size. Decode time over these is the ratio
+// bench/results.md reports.
+void BM_RooflineEigenProduct(benchmark::State& state) {
+  mpca_decoder* d = nullptr;
+  mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d);
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  mpca_decoder_destroy(d);
+  // A part-based file's work is sum over parts of 3 n_p k_p; a single
+  // product with K = total work / 3N has the same multiply-adds.
+  uint64_t work = 0;
+  {
+    mpca_decoder* e = nullptr;
+    mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &e);
+    for (uint32_t p = 0; p < info.part_count; ++p) {
+      mpca_part_info part;
+      mpca_decoder_part(e, p, &part);
+      work += uint64_t(part.vertex_count) * 3 * part.component_count;
+    }
+    mpca_decoder_destroy(e);
+  }
+  const Eigen::Index rows = Eigen::Index(info.vertex_count) * 3;
+  const Eigen::Index k = std::max<Eigen::Index>(1, Eigen::Index(work / uint64_t(rows)));
+  Eigen::MatrixXf bases = Eigen::MatrixXf::Random(rows, k);
+  Eigen::VectorXf mean = Eigen::VectorXf::Random(rows), c = Eigen::VectorXf::Random(k), out(rows);
+  for (auto _ : state) {
+    out.noalias() = mean + bases * c;
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["K"] = double(k);
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(rows * 4));
+}
+BENCHMARK(BM_RooflineEigenProduct);
+
+void BM_RooflineMemcpy(benchmark::State& state) {
+  const size_t bytes = size_t(Input().vertex_count) * 12;
+  std::vector<char> from(bytes, 1), to(bytes);
+  for (auto _ : state) {
+    std::memcpy(to.data(), from.data(), bytes);
+    benchmark::DoNotOptimize(to.data());
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(bytes));
+}
+BENCHMARK(BM_RooflineMemcpy);
 
 void BM_DecoderCreate(benchmark::State& state) {
   for (auto _ : state) {
