@@ -1,5 +1,7 @@
 // Encode and decode speed. Run from a Release build:
 //   build/bench/mpca_bench --benchmark_counters_tabular=true
+// (peak encoder memory per entry: build/bench/mpca_encode_memory, one
+// process per encode, since VmHWM is per process)
 // Uses ../shared/corpus/chickenCrossing when present (the reference
 // case), else the generated creature. Figures go to bench/results.md.
 #include <benchmark/benchmark.h>
@@ -7,6 +9,8 @@
 #include <Eigen/Core>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "codec/enc_mesh_graph.h"
 #include "codec/enc_segment.h"
@@ -170,6 +174,37 @@ void BM_DecoderCreate(benchmark::State& state) {
 }
 BENCHMARK(BM_DecoderCreate)->Unit(benchmark::kMillisecond);
 
+// Encode time of every corpus entry with each method, registered at start
+// from manifest.json (none without the corpus). Filter with
+// --benchmark_filter=BM_EncodeEntry.
+void RegisterCorpusEncodes() {
+  std::ifstream in(std::string(MPCA_SHARED_CORPUS) + "/manifest.json");
+  if (!in) return;
+  const nlohmann::json manifest = nlohmann::json::parse(in);
+  for (const auto& entry : manifest["entries"]) {
+    const std::string name = entry["name"];
+    for (mpca::Method method : {mpca::Method::kPca, mpca::Method::kMotion}) {
+      const std::string label = std::string("BM_EncodeEntry/") + name + (method == mpca::Method::kPca ? "/pca" : "/motion");
+      benchmark::RegisterBenchmark(label.c_str(), [name, method](benchmark::State& state) {
+        const mpca::Animation a =
+            mpca::io::ReadAnimation(std::string(MPCA_SHARED_CORPUS) + "/" + name + "/" + name + ".pc2", {});
+        mpca::EncodeOptions o;
+        o.method = method;
+        size_t bytes = 0;
+        for (auto _ : state) bytes = mpca::Encode(a, o).bytes.size();
+        state.counters["bytes"] = double(bytes);
+      })->Unit(benchmark::kMillisecond)->Iterations(1);
+    }
+  }
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  RegisterCorpusEncodes();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
