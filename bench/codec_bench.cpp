@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -73,14 +74,30 @@ void BM_EncodeMotion(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeMotion)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-void BM_DecodeFrame(benchmark::State& state) {
+// The benchmark file, opened; decoder is null (and the state skipped) if
+// it does not open.
+struct OpenFile {
+  std::unique_ptr<mpca_decoder, void (*)(mpca_decoder*)> decoder{nullptr, mpca_decoder_destroy};
+  mpca_info info{};
+};
+
+OpenFile Open(benchmark::State& state) {
+  OpenFile file;
   mpca_decoder* d = nullptr;
   if (mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d) != MPCA_OK) {
     state.SkipWithError("decoder_create failed");
-    return;
+    return file;
   }
-  mpca_info info;
-  mpca_decoder_info(d, &info);
+  file.decoder.reset(d);
+  mpca_decoder_info(d, &file.info);
+  return file;
+}
+
+void BM_DecodeFrame(benchmark::State& state) {
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  mpca_decoder* d = file.decoder.get();
+  const mpca_info& info = file.info;
   std::vector<float> out(size_t(info.vertex_count) * 3);
   uint32_t frame = 0;
   for (auto _ : state) {
@@ -91,19 +108,15 @@ void BM_DecodeFrame(benchmark::State& state) {
   state.counters["K"] = info.component_count;
   state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * double(state.iterations()), benchmark::Counter::kIsRate);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(out.size() * 4));
-  mpca_decoder_destroy(d);
 }
 BENCHMARK(BM_DecodeFrame);
 
 // The whole sequence, frame after frame, into one buffer.
 void BM_DecodeSequence(benchmark::State& state) {
-  mpca_decoder* d = nullptr;
-  if (mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d) != MPCA_OK) {
-    state.SkipWithError("decoder_create failed");
-    return;
-  }
-  mpca_info info;
-  mpca_decoder_info(d, &info);
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  mpca_decoder* d = file.decoder.get();
+  const mpca_info& info = file.info;
   std::vector<float> out(size_t(info.vertex_count) * 3 * info.frame_count);
   for (auto _ : state) {
     for (uint32_t f = 0; f < info.frame_count; ++f)
@@ -113,7 +126,6 @@ void BM_DecodeSequence(benchmark::State& state) {
   state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * info.frame_count * double(state.iterations()),
                                                     benchmark::Counter::kIsRate);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(out.size() * 4));
-  mpca_decoder_destroy(d);
 }
 BENCHMARK(BM_DecodeSequence)->Unit(benchmark::kMillisecond);
 
@@ -122,23 +134,16 @@ BENCHMARK(BM_DecodeSequence)->Unit(benchmark::kMillisecond);
 // and a memcpy of the output size. Decode time over these is the ratio
 // bench/results.md reports.
 void BM_RooflineEigenProduct(benchmark::State& state) {
-  mpca_decoder* d = nullptr;
-  mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d);
-  mpca_info info;
-  mpca_decoder_info(d, &info);
-  mpca_decoder_destroy(d);
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  const mpca_info& info = file.info;
   // A part-based file's work is sum over parts of 3 n_p k_p; a single
   // product with K = total work / 3N has the same multiply-adds.
   uint64_t work = 0;
-  {
-    mpca_decoder* e = nullptr;
-    mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &e);
-    for (uint32_t p = 0; p < info.part_count; ++p) {
-      mpca_part_info part;
-      mpca_decoder_part(e, p, &part);
-      work += uint64_t(part.vertex_count) * 3 * part.component_count;
-    }
-    mpca_decoder_destroy(e);
+  for (uint32_t p = 0; p < info.part_count; ++p) {
+    mpca_part_info part;
+    mpca_decoder_part(file.decoder.get(), p, &part);
+    work += uint64_t(part.vertex_count) * 3 * part.component_count;
   }
   const Eigen::Index rows = Eigen::Index(info.vertex_count) * 3;
   const Eigen::Index k = std::max<Eigen::Index>(1, Eigen::Index(work / uint64_t(rows)));
