@@ -221,7 +221,6 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
 
   EncodeResult best, last;
   StreamContents best_contents;
-  std::vector<int> best_k;
   double delta = alloc.delta;
   for (int attempt = 1; attempt <= kMaxAttempts; ++attempt) {
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
@@ -249,7 +248,6 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     if (last.target_met && (best.bytes.empty() || last.bytes.size() < best.bytes.size())) {
       best = last;
       best_contents = contents;
-      best_k = alloc.k;
       best.parts = ReportParts(a, decoded, parts, alloc.k);
     }
     if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
