@@ -166,7 +166,7 @@ PlotSize PlotSizeFor(size_t inputs, size_t methods) {
   return {kColumns * kPanelW, rows * kPanelH + 30 + 18 * int(methods)};
 }
 
-// One panel per input: bpvf across, KG error (log) up, a curve per method.
+// One panel per input: bpvf across, KG error up (both log), a curve per method.
 void DrawPlot(const std::vector<Row>& rows, const std::vector<std::string>& inputs,
               const std::vector<std::string>& methods, tools::Canvas& canvas) {
   using tools::Anchor;
@@ -174,36 +174,43 @@ void DrawPlot(const std::vector<Row>& rows, const std::vector<std::string>& inpu
   char label[64];
   for (size_t p = 0; p < inputs.size(); ++p) {
     const int ox = int(p % kColumns) * kPanelW, oy = int(p / kColumns) * kPanelH;
-    double xmax = 0, ymin = INFINITY, ymax = -INFINITY;
+    // Both axes logarithmic, in whole decades: mpca's curves sit near
+    // 0.1-1 bpvf while the baselines reach tens.
+    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
     for (const Row& r : rows)
-      if (r.input == inputs[p] && r.kg > 0) {
-        xmax = std::max(xmax, r.bpvf);
+      if (r.input == inputs[p] && r.kg > 0 && r.bpvf > 0) {
+        xmin = std::min(xmin, std::log10(r.bpvf));
+        xmax = std::max(xmax, std::log10(r.bpvf));
         ymin = std::min(ymin, std::log10(r.kg));
         ymax = std::max(ymax, std::log10(r.kg));
       }
-    if (!(xmax > 0)) continue;
+    if (!std::isfinite(xmin)) continue;
+    xmin = std::floor(xmin);
+    xmax = std::max(std::ceil(xmax), xmin + 1);
     ymin = std::floor(ymin);
     ymax = std::max(std::ceil(ymax), ymin + 1);
     const double w = kPanelW - kMargin - 15, h = kPanelH - kMargin - 30;
-    auto X = [&](double v) { return ox + kMargin + v / xmax * w; };
+    auto X = [&](double lb) { return ox + kMargin + (lb - xmin) / (xmax - xmin) * w; };
     auto Y = [&](double lk) { return oy + 25 + (ymax - lk) / (ymax - ymin) * h; };
     canvas.Text(ox + kMargin, oy + 16, inputs[p], Anchor::kStart, true);
     for (double e = ymin; e <= ymax + 1e-9; e += 1) {  // decades of KG
-      canvas.Line(X(0), Y(e), X(xmax), Y(e), "#dddddd", 1);
+      canvas.Line(X(xmin), Y(e), X(xmax), Y(e), "#dddddd", 1);
       std::snprintf(label, sizeof label, "%g", std::pow(10.0, e));
-      canvas.Text(X(0) - 4, Y(e) + 4, label, Anchor::kEnd, false);
+      canvas.Text(X(xmin) - 4, Y(e) + 4, label, Anchor::kEnd, false);
     }
-    for (int t = 0; t <= 4; ++t) {
-      std::snprintf(label, sizeof label, "%.2g", xmax * t / 4);
-      canvas.Text(X(xmax * t / 4), Y(ymin) + 16, label, Anchor::kMiddle, false);
+    for (double e = xmin; e <= xmax + 1e-9; e += 1) {  // decades of bpvf
+      canvas.Line(X(e), Y(ymin), X(e), Y(ymax), "#dddddd", 1);
+      std::snprintf(label, sizeof label, "%g", std::pow(10.0, e));
+      canvas.Text(X(e), Y(ymin) + 16, label, Anchor::kMiddle, false);
     }
-    canvas.Box(X(0), Y(ymax), w, h, "#000000");
-    canvas.Text(X(xmax / 2), Y(ymin) + 32, "bpvf (bits per vertex per frame)", Anchor::kMiddle, false);
+    canvas.Box(X(xmin), Y(ymax), w, h, "#000000");
+    canvas.Text(X((xmin + xmax) / 2), Y(ymin) + 32, "bpvf, bits per vertex per frame (log)", Anchor::kMiddle, false);
     canvas.Text(ox + 16, Y((ymin + ymax) / 2), "KG error % (log)", Anchor::kMiddle, false, true);
     for (size_t mi = 0; mi < methods.size(); ++mi) {
       std::vector<std::pair<double, double>> pts;
       for (const Row& r : rows)
-        if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0) pts.push_back({r.bpvf, std::log10(r.kg)});
+        if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0 && r.bpvf > 0)
+          pts.push_back({std::log10(r.bpvf), std::log10(r.kg)});
       std::sort(pts.begin(), pts.end());
       for (auto& pt : pts) pt = {X(pt.first), Y(pt.second)};
       canvas.Polyline(pts, colours[mi % 8], 2);
