@@ -14,7 +14,7 @@ namespace mpca::dec {
 struct Part {
   uint32_t vertex_count = 0, component_count = 0;
   uint32_t shared_count = 0;         // vertices this part shares with another
-  uint32_t* vertices = nullptr;      // input vertex ids, ascending; nullptr = all, in order
+  uint32_t* vertices = nullptr;      // input vertex ids, distinct; nullptr = all, in order
   float* weights = nullptr;          // blend weights normalised per vertex; nullptr = 1
   float* mean = nullptr;
   float* bases = nullptr;

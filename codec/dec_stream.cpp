@@ -107,14 +107,15 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   float* ids = memory.Array<float>(memberships);
   float* weights = memory.Array<float>(memberships);
   float* total = memory.Array<float>(m->vertex_count);
-  mpca_status s = (ids && weights && total) ? MPCA_OK : memory.status();
+  uint32_t* seen = memory.Array<uint32_t>(m->vertex_count);  // last part (+1) holding each vertex
+  mpca_status s = (ids && weights && total && seen) ? MPCA_OK : memory.status();
   if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids);
   if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights);
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
-  // Ids strictly ascending in each part and below N; weights positive;
-  // every vertex covered.
+  // Ids below N and distinct within a part (in any order: encoders order
+  // them for prediction); weights positive; every vertex covered.
   uint64_t at = 0;
-  for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v) total[v] = 0;
+  for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v) total[v] = 0, seen[v] = 0;
   for (uint32_t p = 0; s == MPCA_OK && p < count; ++p) {
     Part& part = m->parts[p];
     part.vertices = memory.Array<uint32_t>(part.vertex_count);
@@ -122,11 +123,12 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
     if (!part.vertices || !part.weights) { s = memory.status(); break; }
     for (uint32_t i = 0; i < part.vertex_count; ++i, ++at) {
       const float id = ids[at], w = weights[at];
-      if (!(id >= 0 && id < float(m->vertex_count)) || id != std::floor(id) ||
-          (i && uint32_t(id) <= part.vertices[i - 1]) || !(w > 0 && std::isfinite(w))) {
+      if (!(id >= 0 && id < float(m->vertex_count)) || id != std::floor(id) || seen[uint32_t(id)] == p + 1 ||
+          !(w > 0 && std::isfinite(w))) {
         s = MPCA_ERROR_MALFORMED;
         break;
       }
+      seen[uint32_t(id)] = p + 1;
       part.vertices[i] = uint32_t(id);
       part.weights[i] = w;
       total[part.vertices[i]] += w;
@@ -148,6 +150,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   memory.Free(ids);
   memory.Free(weights);
   memory.Free(total);
+  memory.Free(seen);
   return s;
 }
 

@@ -37,7 +37,11 @@ std::vector<PartMembership> BuildMemberships(const MeshGraph& g, const std::vect
     std::vector<std::pair<uint32_t, int32_t>> vertices;
     for (auto [x, w] : group_lists[q])
       for (uint32_t v : g.members[x]) vertices.push_back({v, w});
-    std::sort(vertices.begin(), vertices.end());
+    // Vertices of one welded group side by side: split copies of a vertex
+    // then cost almost nothing under the streams' delta predictors.
+    std::sort(vertices.begin(), vertices.end(), [&](const auto& x, const auto& y) {
+      return std::make_pair(g.group_of[x.first], x.first) < std::make_pair(g.group_of[y.first], y.first);
+    });
     for (auto [v, w] : vertices) {
       parts[q].vertices.push_back(v);
       parts[q].weights.push_back(w);

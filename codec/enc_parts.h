@@ -9,7 +9,7 @@
 namespace mpca::enc {
 
 struct PartMembership {
-  std::vector<uint32_t> vertices;  // ascending input ids
+  std::vector<uint32_t> vertices;  // input ids, welded groups together, then ascending
   std::vector<int32_t> weights;    // 1..255, per vertex
   size_t shared = 0;               // vertices also in another part
 };

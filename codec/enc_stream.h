@@ -13,7 +13,7 @@ namespace mpca::enc {
 inline constexpr float kWeightStep = 1.0f / 255.0f;
 
 struct PartStream {
-  std::vector<uint32_t> vertices;  // ascending input vertex ids (version 2 only)
+  std::vector<uint32_t> vertices;  // distinct input vertex ids, in stream order (version 2 only)
   std::vector<int32_t> weights;    // per vertex, in kWeightStep units, > 0 (version 2 only)
   uint32_t component_count = 0;
   bool own_alignment = false;

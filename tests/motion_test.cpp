@@ -151,8 +151,7 @@ void PrintTo(const RatioCase& c, std::ostream* os) { *os << c.entry << "@" << c.
 class MotionCorpus : public ::testing::TestWithParam<RatioCase> {};
 
 // The seed paper's claim, and ours: at equal error, motion files are at
-// least 35 % smaller than single-pass PCA on articulated characters. walker
-// at 0.5 % is held only to "no larger": it reaches 0.67 (bench/results.md).
+// least 35 % smaller than single-pass PCA on articulated characters.
 TEST_P(MotionCorpus, SmallerThanSinglePassPca) {
   MPCA_REQUIRE_CORPUS();
   const RatioCase c = GetParam();
@@ -178,7 +177,7 @@ TEST_P(MotionCorpus, SmallerThanSinglePassPca) {
 INSTANTIATE_TEST_SUITE_P(Articulated, MotionCorpus,
                          ::testing::Values(RatioCase{"chickenCrossing", 0.5, 0.65}, RatioCase{"chickenCrossing", 0.1, 0.65},
                                            RatioCase{"CesiumMan", 0.5, 0.65}, RatioCase{"CesiumMan", 0.1, 0.65},
-                                           RatioCase{"walker", 0.5, 1.0}, RatioCase{"walker", 0.1, 0.65}),
+                                           RatioCase{"walker", 0.5, 0.65}, RatioCase{"walker", 0.1, 0.65}),
                          [](const auto& info) {
                            return std::string(info.param.entry) + (info.param.target == 0.5 ? "_0p5" : "_0p1");
                          });

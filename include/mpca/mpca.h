@@ -109,8 +109,9 @@ typedef struct mpca_part_info {
 MPCA_API mpca_status mpca_decoder_part(const mpca_decoder* decoder, uint32_t index,
                                        mpca_part_info* out);
 
-/* Copies part `index`'s input vertex ids (ascending) into `vertices`, which
- * holds `capacity` values (at least the part's vertex_count). */
+/* Copies part `index`'s input vertex ids (distinct, in the part's stream
+ * order) into `vertices`, which holds `capacity` values (at least the
+ * part's vertex_count). */
 MPCA_API mpca_status mpca_decoder_part_vertices(const mpca_decoder* decoder, uint32_t index,
                                                 uint32_t* vertices, size_t capacity);
 
