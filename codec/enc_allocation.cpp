@@ -79,7 +79,6 @@ Allocation AllocateComponents(const std::vector<PartCandidate>& parts, uint32_t 
   for (int step = 0; step < 14; ++step, delta /= 1.35) {
     Allocation a = AllocateAtStep(parts, frames, budget, delta);
     if (a.feasible && a.bits < best.bits) best = a;
-    if (!a.feasible && best.feasible) continue;
   }
   if (!best.feasible) {
     // Not reachable by estimate: keep every component at the finest step.
