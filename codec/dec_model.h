@@ -20,6 +20,7 @@ struct Part {
   float* bases = nullptr;
   float* coefficients = nullptr;
   float* alignment = nullptr;        // the part's own maps, or nullptr
+  uint8_t flags = 0;                 // PART entry flags (own maps, similarity)
   uint64_t stream_bytes = 0;         // bytes of this part's tables in the file
 };
 

@@ -94,7 +94,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
     Part& part = m->parts[p];
     part.vertex_count = in.U32();
     part.component_count = in.U32();
-    in.U8();  // flags: read again where PALN is decoded
+    part.flags = in.U8();
     if (part.vertex_count == 0 || part.vertex_count > m->vertex_count ||
         part.component_count > m->frame_count)
       return MPCA_ERROR_MALFORMED;
@@ -263,16 +263,15 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
 
   if (parts) {
     // PALN holds one map array per part whose flag asks for it, in part order.
-    const uint8_t* table = chunks.slot[kParts].payload + 4;
     bool any = false;
-    for (uint32_t p = 0; p < m->part_count; ++p) any |= (table[9 * p + 8] & format::kPartFlagAligned) != 0;
+    for (uint32_t p = 0; p < m->part_count; ++p) any |= (m->parts[p].flags & format::kPartFlagAligned) != 0;
     if (any != chunks.seen[kPartAlign]) return any ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
     if (any) {
       format::ByteReader in(chunks.slot[kPartAlign].payload, chunks.slot[kPartAlign].length);
       for (uint32_t p = 0; p < m->part_count; ++p) {
-        if (!(table[9 * p + 8] & format::kPartFlagAligned)) continue;
+        if (!(m->parts[p].flags & format::kPartFlagAligned)) continue;
         const size_t before = in.position();
-        const bool similarity = (table[9 * p + 8] & format::kPartFlagSimilarity) != 0;
+        const bool similarity = (m->parts[p].flags & format::kPartFlagSimilarity) != 0;
         if ((s = DecodeMaps(in, frames, similarity, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
         m->parts[p].stream_bytes += in.position() - before;
       }
