@@ -58,7 +58,7 @@ void BM_MotionAnalysis(benchmark::State& state) {
   const mpca::Animation& a = Input();
   size_t parts = 0;
   for (auto _ : state) {
-    mpca::enc::MeshGraph g = mpca::enc::BuildMeshGraph(a, 1e-5 * mpca::enc::BoundingDiagonal(a));
+    mpca::enc::MeshGraph g = mpca::enc::BuildWeldedGraph(a);
     parts = mpca::enc::Segment(a, g, {}, 3).part_count;
   }
   state.counters["parts"] = double(parts);

@@ -1,5 +1,7 @@
 #include "codec/enc_mesh_graph.h"
 
+#include "codec/metrics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -32,16 +34,7 @@ bool SameTrajectory(const Animation& a, uint32_t i, uint32_t j, double tol) {
 
 }  // namespace
 
-double BoundingDiagonal(const Animation& a) {
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t v = 0; v < a.positions.size() / 3; ++v)
-    for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], double(a.positions[3 * v + size_t(c)]));
-      hi[c] = std::max(hi[c], double(a.positions[3 * v + size_t(c)]));
-    }
-  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
-}
+MeshGraph BuildWeldedGraph(const Animation& a) { return BuildMeshGraph(a, 1e-5 * BoundingDiagonal(a)); }
 
 MeshGraph BuildMeshGraph(const Animation& a, double tol) {
   const uint32_t n = a.vertex_count;

@@ -23,7 +23,8 @@ struct MeshGraph {
 // Welds vertices whose positions agree within `tolerance` in every frame.
 MeshGraph BuildMeshGraph(const Animation& animation, double tolerance);
 
-// Bounding-box diagonal over all frames.
-double BoundingDiagonal(const Animation& animation);
+// The graph the motion analysis uses: trajectories welded where they agree
+// to 1e-5 of the bounding-box diagonal (../shared/corpus/README.md's rule).
+MeshGraph BuildWeldedGraph(const Animation& animation);
 
 }  // namespace mpca::enc

@@ -111,7 +111,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
 
   say("analysing motion");
-  const MeshGraph graph = BuildMeshGraph(a, 1e-5 * BoundingDiagonal(a));
+  const MeshGraph graph = BuildWeldedGraph(a);
   const Segmentation seg = Segment(a, graph, o.motion, o.passes);
   if (seg.part_count <= 1) {
     say("one part: single-pass PCA");

@@ -1,5 +1,7 @@
 #include "codec/enc_segment.h"
 
+#include "codec/metrics.h"
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>

@@ -22,25 +22,31 @@ double KgDenominator(const Animation& a) {
   return total;
 }
 
+double BoundingDiagonal(const Animation& a) {
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < a.positions.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], double(a.positions[i]));
+    hi[i % 3] = std::max(hi[i % 3], double(a.positions[i]));
+  }
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
 ErrorReport MeasureError(const Animation& a, const float* decoded) {
   ErrorReport r;
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   double sum = 0, max2 = 0;
   const size_t points = size_t(a.vertex_count) * a.frame_count;
   for (size_t v = 0; v < points; ++v) {
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
       double x = a.positions[3 * v + size_t(k)];
-      lo[k] = std::min(lo[k], x);
-      hi[k] = std::max(hi[k], x);
       double d = x - decoded[3 * v + size_t(k)];
       d2 += d * d;
     }
     sum += d2;
     max2 = std::max(max2, d2);
   }
-  r.bbox_diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                              (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  r.bbox_diagonal = BoundingDiagonal(a);
   r.max_error = std::sqrt(max2);
   r.max_error_ratio = r.bbox_diagonal > 0 ? r.max_error / r.bbox_diagonal : (r.max_error > 0 ? INFINITY : 0);
   r.rms_error = points ? std::sqrt(sum / double(points)) : 0;

@@ -11,6 +11,9 @@ namespace mpca {
 // vertices: the KG error's denominator (Karni & Gotsman 2004).
 double KgDenominator(const Animation& original);
 
+// Bounding-box diagonal over all frames.
+double BoundingDiagonal(const Animation& animation);
+
 struct ErrorReport {
   double kg_percent = 0;        // 100 ||A - A~||_F / ||A - E(A)||_F
   double max_error = 0;         // largest vertex distance over all frames

@@ -82,7 +82,7 @@ TEST(PartitionMetrics, KnownValues) {
 
 TEST(Segmentation, ComponentsNeverShareAPart) {
   Animation a = test::MediumCreature();
-  enc::MeshGraph g = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+  enc::MeshGraph g = enc::BuildWeldedGraph(a);
   ASSERT_GE(g.component_count, 2u);  // body and ball (and one unused vertex)
   enc::Segmentation s = enc::Segment(a, g, {}, 3);
   EXPECT_GE(s.part_count, 2u);
@@ -189,7 +189,7 @@ TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
   std::vector<uint32_t> labels;
   for (long v; in >> v;) labels.push_back(uint32_t(v));
   ASSERT_EQ(labels.size(), a.vertex_count);
-  enc::MeshGraph g = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+  enc::MeshGraph g = enc::BuildWeldedGraph(a);
   enc::MotionOptions o;
   o.min_part_fraction = 0.02;  // mpca-seg's default
   enc::Segmentation s = enc::Segment(a, g, o, 3);

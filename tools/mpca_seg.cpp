@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     if (io::SameFile(output, input)) throw Error(output + ": output would overwrite the input");
     std::error_code ec;
     if (fs::exists(output, ec) && !fs::is_directory(output, ec)) throw Error(output + ": exists and is not a directory");
-    const enc::MeshGraph graph = enc::BuildMeshGraph(a, 1e-5 * enc::BoundingDiagonal(a));
+    const enc::MeshGraph graph = enc::BuildWeldedGraph(a);
     const enc::Segmentation seg = enc::Segment(a, graph, o, passes);
     fs::create_directories(output);
     const fs::path dir(output);
