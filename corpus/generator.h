@@ -20,4 +20,7 @@ struct CreatureOptions {
 // the alignment to remove, and one vertex no face uses.
 Animation GenerateCreature(const CreatureOptions& options);
 
+// The size `mpca-enc --demo` encodes: 819 vertices, 120 frames.
+inline CreatureOptions DemoCreature() { return {48, 16, 120, 30.0}; }
+
 }  // namespace mpca::corpus

@@ -38,21 +38,9 @@ std::string TempDir(const std::string& name) {
   return p.string();
 }
 
-Animation SmallCreature() {
-  corpus::CreatureOptions o;
-  o.rings = 8;
-  o.sides = 6;
-  o.frames = 20;
-  return corpus::GenerateCreature(o);
-}
+Animation SmallCreature() { return corpus::GenerateCreature({8, 6, 20, 30.0}); }
 
-Animation MediumCreature() {
-  corpus::CreatureOptions o;
-  o.rings = 48;
-  o.sides = 16;
-  o.frames = 120;
-  return corpus::GenerateCreature(o);
-}
+Animation MediumCreature() { return corpus::GenerateCreature(corpus::DemoCreature()); }
 
 std::vector<std::string> CorpusEntries() {
   std::vector<std::string> names;

@@ -61,9 +61,7 @@ int main(int argc, char** argv) {
     progress("reading " + input);
     Animation animation;
     if (demo && input == "generated:creature") {
-      corpus::CreatureOptions g;
-      g.rings = 48; g.sides = 16; g.frames = 120;
-      animation = corpus::GenerateCreature(g);
+      animation = corpus::GenerateCreature(corpus::DemoCreature());
     } else {
       io::InputOptions in;
       in.topology = topology;
