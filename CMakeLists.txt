@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(mpca VERSION 0.2.0 LANGUAGES C CXX)
+project(mpca VERSION 0.3.0 LANGUAGES C CXX)
 
 # Build options, prefixed with the project name (meshoptimizer style).
 option(MPCA_BUILD_TOOLS "Build mpca-enc, mpca-dec, mpca-info and the corpus generator" ON)
@@ -14,6 +14,14 @@ set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The C header carries the version the library reports; keep them one.
+file(STRINGS include/mpca/mpca.h _mpca_version_lines REGEX "#define MPCA_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE "[^0-9;]" "" _mpca_version_digits "${_mpca_version_lines}")
+string(REPLACE ";" "." _mpca_header_version "${_mpca_version_digits}")
+if(NOT _mpca_header_version STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "include/mpca/mpca.h says ${_mpca_header_version}, project() says ${PROJECT_VERSION}")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)

@@ -1,5 +1,6 @@
 // The C API over the decoder: argument checks, limits, and a catch-all so
 // that no C++ exception (from Draco's use of the C++ heap) crosses into C.
+#include <cmath>
 #include <cstring>
 #include <new>
 
@@ -14,11 +15,22 @@ struct mpca_decoder {
 namespace {
 constexpr uint64_t kDefaultMaxMemory = uint64_t(2) << 30;
 
+// Bytes a frame laid out with `stride` spans, or 0 when the stride is not
+// a usable one (below 12 bytes or not float aligned).
+uint64_t FrameSpan(const mpca::dec::Model& m, size_t stride) {
+  if (stride < 12 || stride % 4 != 0) return 0;
+  return m.vertex_count ? uint64_t(m.vertex_count - 1) * stride + 12 : 0;
+}
+
 template <class T>
 T Tighten(T requested, T ceiling) { return requested != 0 && requested < ceiling ? requested : ceiling; }
 }  // namespace
 
 extern "C" {
+
+uint32_t mpca_version(void) {
+  return MPCA_VERSION_MAJOR * 10000u + MPCA_VERSION_MINOR * 100u + MPCA_VERSION_PATCH;
+}
 
 const char* mpca_status_string(mpca_status status) {
   switch (status) {
@@ -134,13 +146,89 @@ mpca_status mpca_decoder_triangles(const mpca_decoder* d, uint32_t* indices, siz
 
 mpca_status mpca_decoder_decode_frame(const mpca_decoder* d, uint32_t frame, float* positions,
                                       size_t stride_bytes, size_t buffer_bytes) {
-  if (!d || !positions || stride_bytes < 12 || stride_bytes % 4 != 0)
-    return MPCA_ERROR_INVALID_ARGUMENT;
+  return mpca_decoder_decode_frames(d, frame, 1, positions, stride_bytes, 0, buffer_bytes);
+}
+
+mpca_status mpca_decoder_decode_frames(const mpca_decoder* d, uint32_t first, uint32_t count,
+                                       float* positions, size_t stride_bytes,
+                                       size_t frame_stride_bytes, size_t buffer_bytes) {
+  if (!d || !positions) return MPCA_ERROR_INVALID_ARGUMENT;
   const mpca::dec::Model& m = d->model;
-  if (frame >= m.frame_count) return MPCA_ERROR_OUT_OF_RANGE;
-  uint64_t need = uint64_t(m.vertex_count - 1) * stride_bytes + 12;
+  const uint64_t span = FrameSpan(m, stride_bytes);
+  if (span == 0) return MPCA_ERROR_INVALID_ARGUMENT;
+  if (count > 1 && (frame_stride_bytes < span || frame_stride_bytes % 4 != 0))
+    return MPCA_ERROR_INVALID_ARGUMENT;
+  if (count == 0 || first >= m.frame_count || count > m.frame_count - first)
+    return MPCA_ERROR_OUT_OF_RANGE;
+  const uint64_t need = uint64_t(count - 1) * frame_stride_bytes + span;
   if (buffer_bytes < need) return MPCA_ERROR_BUFFER_TOO_SMALL;
-  mpca::dec::ReconstructFrame(m, frame, positions, stride_bytes / 4);
+  for (uint32_t j = 0; j < count; ++j)
+    mpca::dec::ReconstructFrame(m, first + j, positions + uint64_t(j) * (frame_stride_bytes / 4),
+                                stride_bytes / 4);
+  return MPCA_OK;
+}
+
+mpca_status mpca_decoder_decode_time(const mpca_decoder* d, double seconds, float* positions,
+                                     size_t stride_bytes, size_t buffer_bytes) {
+  if (!d || !positions || !std::isfinite(seconds)) return MPCA_ERROR_INVALID_ARGUMENT;
+  const mpca::dec::Model& m = d->model;
+  const uint64_t span = FrameSpan(m, stride_bytes);
+  if (span == 0) return MPCA_ERROR_INVALID_ARGUMENT;
+  if (buffer_bytes < span) return MPCA_ERROR_BUFFER_TOO_SMALL;
+  constexpr double kSlack = 1e-3;  // of a frame: absorbs t = f / fps rounding
+  const double last = double(m.frame_count - 1);
+  double position = seconds * double(m.fps);
+  if (position < -kSlack || position > last + kSlack) return MPCA_ERROR_OUT_OF_RANGE;
+  position = position < 0 ? 0 : (position > last ? last : position);
+  uint32_t frame0 = uint32_t(position);
+  if (frame0 >= m.frame_count - 1) frame0 = m.frame_count - 1;
+  const float alpha = float(position - frame0);
+  const uint32_t frame1 = alpha > 0 ? frame0 + 1 : frame0;
+  mpca::dec::ReconstructBetween(m, frame0, frame1, alpha, positions, stride_bytes / 4);
+  return MPCA_OK;
+}
+
+mpca_status mpca_decoder_normals(const mpca_decoder* d, const float* positions,
+                                 size_t position_stride_bytes, size_t positions_bytes,
+                                 float* normals, size_t normal_stride_bytes, size_t normals_bytes) {
+  if (!d || !positions || !normals) return MPCA_ERROR_INVALID_ARGUMENT;
+  const mpca::dec::Model& m = d->model;
+  const uint64_t position_span = FrameSpan(m, position_stride_bytes);
+  const uint64_t normal_span = FrameSpan(m, normal_stride_bytes);
+  if (position_span == 0 || normal_span == 0) return MPCA_ERROR_INVALID_ARGUMENT;
+  if (positions_bytes < position_span || normals_bytes < normal_span)
+    return MPCA_ERROR_BUFFER_TOO_SMALL;
+  const size_t ps = position_stride_bytes / 4, ns = normal_stride_bytes / 4;
+  for (uint32_t v = 0; v < m.vertex_count; ++v) {
+    float* n = normals + uint64_t(v) * ns;
+    n[0] = n[1] = n[2] = 0.0f;
+  }
+  // Triangle indices were range-checked when the file was opened.
+  for (uint32_t t = 0; t < m.triangle_count; ++t) {
+    const uint32_t* tri = m.triangles + 3 * uint64_t(t);
+    const float* a = positions + uint64_t(tri[0]) * ps;
+    const float* b = positions + uint64_t(tri[1]) * ps;
+    const float* c = positions + uint64_t(tri[2]) * ps;
+    const float u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    // |u x w| is twice the area: the sum is area weighted.
+    const float cross[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                            u[0] * w[1] - u[1] * w[0]};
+    for (int corner = 0; corner < 3; ++corner) {
+      float* n = normals + uint64_t(tri[corner]) * ns;
+      n[0] += cross[0]; n[1] += cross[1]; n[2] += cross[2];
+    }
+  }
+  for (uint32_t v = 0; v < m.vertex_count; ++v) {
+    float* n = normals + uint64_t(v) * ns;
+    const float length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (length > 0 && std::isfinite(length)) {
+      const float inv = 1.0f / length;
+      n[0] *= inv; n[1] *= inv; n[2] *= inv;
+    } else {
+      n[0] = n[1] = n[2] = 0.0f;
+    }
+  }
   return MPCA_OK;
 }
 

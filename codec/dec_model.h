@@ -54,5 +54,8 @@ void FreeModel(Memory& memory, Model* model);
 // Frame `frame` into out + i * stride_floats (i < vertex_count, 3 floats
 // each). No allocation; the caller has checked `frame`.
 void ReconstructFrame(const Model& model, uint32_t frame, float* out, size_t stride_floats);
+// (1 - alpha) * frame0 + alpha * frame1, vertex by vertex; same contract.
+void ReconstructBetween(const Model& model, uint32_t frame0, uint32_t frame1, float alpha,
+                        float* out, size_t stride_floats);
 
 }  // namespace mpca::dec

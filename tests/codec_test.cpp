@@ -228,10 +228,18 @@ TEST(Decoder, DecodingAFrameAllocatesNothing) {
   mpca_decoder* d = nullptr;
   ASSERT_EQ(mpca_decoder_create(r.bytes.data(), r.bytes.size(), &hook, nullptr, &d), MPCA_OK);
   EXPECT_GT(hooked, 0u);  // the decoder's own tables came from the hook
-  std::vector<float> out(size_t(a.vertex_count) * 3);
+  std::vector<float> out(size_t(a.vertex_count) * 3), normals(out.size());
   const size_t before_new = g_allocations.load(), before_hook = hooked;
-  for (uint32_t f = 0; f < a.frame_count; ++f)
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
     ASSERT_EQ(mpca_decoder_decode_frame(d, f, out.data(), 12, out.size() * 4), MPCA_OK);
+    ASSERT_EQ(mpca_decoder_decode_time(d, (f + 0.5) / a.fps * (f + 1 < a.frame_count), out.data(),
+                                       12, out.size() * 4),
+              MPCA_OK);
+    ASSERT_EQ(mpca_decoder_normals(d, out.data(), 12, out.size() * 4, normals.data(), 12,
+                                   normals.size() * 4),
+              MPCA_OK);
+  }
+  ASSERT_EQ(mpca_decoder_decode_frames(d, 0, 1, out.data(), 12, 0, out.size() * 4), MPCA_OK);
   EXPECT_EQ(g_allocations.load(), before_new);
   EXPECT_EQ(hooked, before_hook);
   mpca_decoder_destroy(d);

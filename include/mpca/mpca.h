@@ -24,6 +24,13 @@ extern "C" {
 #define MPCA_API __attribute__((visibility("default")))
 #endif
 
+/* The library's version; mpca_version() returns the same numbers at run
+ * time (major * 10000 + minor * 100 + patch). */
+#define MPCA_VERSION_MAJOR 0
+#define MPCA_VERSION_MINOR 3
+#define MPCA_VERSION_PATCH 0
+MPCA_API uint32_t mpca_version(void);
+
 /* Status codes. Values are stable across releases; new codes are only added.
  * 0 is success; the others are grouped by kind. */
 typedef enum mpca_status {
@@ -128,6 +135,38 @@ MPCA_API mpca_status mpca_decoder_triangles(const mpca_decoder* decoder,
 MPCA_API mpca_status mpca_decoder_decode_frame(const mpca_decoder* decoder,
                                                uint32_t frame, float* positions,
                                                size_t stride_bytes, size_t buffer_bytes);
+
+/* Decodes `count` consecutive frames from `first`: frame first + j goes to
+ * (char*)positions + j * frame_stride_bytes, laid out as in
+ * mpca_decoder_decode_frame. frame_stride_bytes >= the span of one frame
+ * and a multiple of 4; `buffer_bytes` covers all of them. */
+MPCA_API mpca_status mpca_decoder_decode_frames(const mpca_decoder* decoder, uint32_t first,
+                                                uint32_t count, float* positions,
+                                                size_t stride_bytes, size_t frame_stride_bytes,
+                                                size_t buffer_bytes);
+
+/* Reconstructs the mesh at `seconds`: frame f is shown at
+ * f / frames_per_second, and between two frames each vertex moves on the
+ * straight line between its two positions (so a game can play at any rate).
+ * Valid times are 0 <= seconds <= (frame_count - 1) / frames_per_second, a
+ * thousandth of a frame of slack at either end being clamped; others give
+ * MPCA_ERROR_OUT_OF_RANGE. Layout, allocation and cost as decode_frame
+ * (twice the arithmetic between frames). */
+MPCA_API mpca_status mpca_decoder_decode_time(const mpca_decoder* decoder, double seconds,
+                                              float* positions, size_t stride_bytes,
+                                              size_t buffer_bytes);
+
+/* Per-vertex normals from the topology: the area-weighted sum of the
+ * normals of the triangles around each vertex, of unit length (0, 0, 0 for a
+ * vertex on no triangle of non-zero area). `positions` is a decoded frame
+ * (layout as decode_frame, `positions_bytes` long); normal i goes to
+ * (char*)normals + i * normal_stride_bytes. The two may interleave in one
+ * buffer (positions at offset 0, normals at 12, both strides 24). Allocates
+ * nothing; cost O(vertex_count + triangle_count). */
+MPCA_API mpca_status mpca_decoder_normals(const mpca_decoder* decoder, const float* positions,
+                                          size_t position_stride_bytes, size_t positions_bytes,
+                                          float* normals, size_t normal_stride_bytes,
+                                          size_t normals_bytes);
 
 #ifdef __cplusplus
 }

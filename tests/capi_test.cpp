@@ -1,0 +1,208 @@
+// The runtime decoder's C API as a game engine uses it: fractional-time
+// playback, frame ranges, normals, argument checks and decoding from many
+// threads at once.
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "codec/encoder.h"
+#include "mpca/mpca.h"
+#include "tests/test_support.h"
+
+using namespace mpca;
+
+namespace {
+
+// A multi-part file (blended borders) and a single-part one, encoded once.
+const std::vector<uint8_t>& MotionFile() {
+  static const std::vector<uint8_t> bytes = Encode(test::MediumCreature(), {}).bytes;
+  return bytes;
+}
+const std::vector<uint8_t>& PcaFile() {
+  static const std::vector<uint8_t> bytes = [] {
+    EncodeOptions o;
+    o.method = Method::kPca;
+    return Encode(test::SmallCreature(), o).bytes;
+  }();
+  return bytes;
+}
+
+struct Decoder {
+  explicit Decoder(const std::vector<uint8_t>& bytes) {
+    EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+    mpca_decoder_info(d, &info);
+  }
+  ~Decoder() { mpca_decoder_destroy(d); }
+  std::vector<float> Frame(uint32_t f) const {
+    std::vector<float> out(size_t(info.vertex_count) * 3);
+    EXPECT_EQ(mpca_decoder_decode_frame(d, f, out.data(), 12, out.size() * 4), MPCA_OK);
+    return out;
+  }
+  std::vector<float> Time(double t) const {
+    std::vector<float> out(size_t(info.vertex_count) * 3);
+    EXPECT_EQ(mpca_decoder_decode_time(d, t, out.data(), 12, out.size() * 4), MPCA_OK);
+    return out;
+  }
+  mpca_decoder* d = nullptr;
+  mpca_info info{};
+};
+
+class BothFiles : public ::testing::TestWithParam<int> {
+ protected:
+  const std::vector<uint8_t>& File() const { return GetParam() ? MotionFile() : PcaFile(); }
+};
+
+}  // namespace
+
+TEST_P(BothFiles, TimeAtAFrameIsThatFrame) {
+  Decoder dec(File());
+  ASSERT_GT(dec.info.frames_per_second, 0);
+  for (uint32_t f = 0; f < dec.info.frame_count; f += 3)
+    EXPECT_EQ(dec.Time(f / double(dec.info.frames_per_second)), dec.Frame(f)) << "frame " << f;
+  const uint32_t last = dec.info.frame_count - 1;
+  EXPECT_EQ(dec.Time(last / double(dec.info.frames_per_second)), dec.Frame(last));
+}
+
+TEST_P(BothFiles, TimeBetweenFramesBlendsPositionsLinearly) {
+  Decoder dec(File());
+  const double fps = dec.info.frames_per_second;
+  for (uint32_t f : {0u, 5u, dec.info.frame_count - 2}) {
+    const std::vector<float> a = dec.Frame(f), b = dec.Frame(f + 1);
+    for (double alpha : {0.25, 0.5, 0.9}) {
+      const std::vector<float> mid = dec.Time((f + alpha) / fps);
+      double worst = 0, scale = 0;
+      for (size_t i = 0; i < a.size(); ++i) {
+        const double expected = (1 - alpha) * a[i] + alpha * b[i];
+        worst = std::max(worst, std::abs(mid[i] - expected));
+        scale = std::max(scale, std::abs(expected));
+      }
+      EXPECT_LT(worst, 1e-5 * scale) << "frame " << f << " + " << alpha;
+    }
+  }
+}
+
+TEST_P(BothFiles, TimesOutsideTheSequenceAreRefused) {
+  Decoder dec(File());
+  std::vector<float> out(size_t(dec.info.vertex_count) * 3);
+  const double end = (dec.info.frame_count - 1) / double(dec.info.frames_per_second);
+  const size_t bytes = out.size() * 4;
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, -0.1, out.data(), 12, bytes), MPCA_ERROR_OUT_OF_RANGE);
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, end + 0.1, out.data(), 12, bytes),
+            MPCA_ERROR_OUT_OF_RANGE);
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, NAN, out.data(), 12, bytes),
+            MPCA_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, 0, out.data(), 12, bytes - 4),
+            MPCA_ERROR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, 0, out.data(), 10, bytes), MPCA_ERROR_INVALID_ARGUMENT);
+  // Rounding of t = f / fps at the very end is absorbed, not refused.
+  EXPECT_EQ(mpca_decoder_decode_time(dec.d, end * (1 + 1e-9), out.data(), 12, bytes), MPCA_OK);
+}
+
+TEST_P(BothFiles, FrameRangeEqualsSingleFrames) {
+  Decoder dec(File());
+  const uint32_t n = dec.info.vertex_count, first = 2, count = 5;
+  const size_t stride = 16, frame_stride = size_t(n) * stride + 8;
+  std::vector<float> all(frame_stride / 4 * count, -1.0f);
+  ASSERT_EQ(mpca_decoder_decode_frames(dec.d, first, count, all.data(), stride, frame_stride,
+                                       all.size() * 4),
+            MPCA_OK);
+  for (uint32_t j = 0; j < count; ++j) {
+    const std::vector<float> one = dec.Frame(first + j);
+    for (uint32_t v = 0; v < n; ++v)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(all[j * frame_stride / 4 + v * 4 + c], one[3 * v + c]) << j << " " << v;
+  }
+  EXPECT_EQ(all[3], -1.0f);  // the padding float in the stride is left alone
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, dec.info.frame_count - 1, 2, all.data(), stride,
+                                       frame_stride, all.size() * 4),
+            MPCA_ERROR_OUT_OF_RANGE);
+  const size_t need = (count - 1) * frame_stride + (n - 1) * stride + 12;
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, count, all.data(), stride, frame_stride, need),
+            MPCA_OK);
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, count, all.data(), stride, frame_stride,
+                                       need - 1),
+            MPCA_ERROR_BUFFER_TOO_SMALL);
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, 2, all.data(), stride, 12, all.size() * 4),
+            MPCA_ERROR_INVALID_ARGUMENT);  // frames would overlap
+}
+
+TEST_P(BothFiles, NormalsAreUnitAreaWeightedAndInterleave) {
+  Decoder dec(File());
+  const uint32_t n = dec.info.vertex_count;
+  std::vector<uint32_t> tris(size_t(dec.info.triangle_count) * 3);
+  ASSERT_EQ(mpca_decoder_triangles(dec.d, tris.data(), tris.size()), MPCA_OK);
+  // Interleaved position + normal, as a vertex buffer holds them.
+  std::vector<float> vb(size_t(n) * 6);
+  ASSERT_EQ(mpca_decoder_decode_frame(dec.d, 7, vb.data(), 24, vb.size() * 4), MPCA_OK);
+  ASSERT_EQ(mpca_decoder_normals(dec.d, vb.data(), 24, vb.size() * 4, vb.data() + 3, 24,
+                                 vb.size() * 4 - 12),
+            MPCA_OK);
+  // Reference in double precision from the same positions.
+  std::vector<double> ref(size_t(n) * 3, 0.0);
+  for (size_t t = 0; t < tris.size(); t += 3) {
+    const float* p[3] = {&vb[6 * tris[t]], &vb[6 * tris[t + 1]], &vb[6 * tris[t + 2]]};
+    double u[3], w[3];
+    for (int c = 0; c < 3; ++c) u[c] = p[1][c] - p[0][c], w[c] = p[2][c] - p[0][c];
+    const double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                          u[0] * w[1] - u[1] * w[0]};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) ref[3 * tris[t + k] + c] += cr[c];
+  }
+  const std::vector<float> positions = dec.Frame(7);
+  for (uint32_t v = 0; v < n; ++v) {
+    const float* got = &vb[6 * v + 3];
+    const double len = std::sqrt(ref[3 * v] * ref[3 * v] + ref[3 * v + 1] * ref[3 * v + 1] +
+                                 ref[3 * v + 2] * ref[3 * v + 2]);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(got[c], len > 0 ? ref[3 * v + c] / len : 0.0, 1e-4) << "vertex " << v;
+      EXPECT_EQ(vb[6 * v + c], positions[3 * v + c]);  // positions untouched
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, BothFiles, ::testing::Values(0, 1),
+                         [](const auto& info) { return info.param ? "motion" : "pca"; });
+
+TEST(CApi, MotionFileHasSeveralParts) {
+  Decoder dec(MotionFile());
+  EXPECT_GT(dec.info.part_count, 1u);  // else the blend paths above go untested
+}
+
+// One decoder, many threads, each decoding its own frames and times: the
+// results equal a single-threaded decode bit for bit.
+TEST(CApi, OneDecoderServesManyThreads) {
+  Decoder dec(MotionFile());
+  const uint32_t frames = dec.info.frame_count;
+  const double fps = dec.info.frames_per_second;
+  std::vector<std::vector<float>> serial(frames), timed(frames);
+  for (uint32_t f = 0; f < frames; ++f) {
+    serial[f] = dec.Frame(f);
+    timed[f] = dec.Time((f + 0.37 * (f + 1 < frames)) / fps);
+  }
+  const unsigned threads = 8;
+  std::vector<int> mismatches(threads, 0);
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      std::vector<float> out(serial[0].size()), normals(out.size());
+      for (int round = 0; round < 20; ++round)
+        for (uint32_t f = (t + round) % frames; f < frames; f += threads) {
+          if (mpca_decoder_decode_frame(dec.d, f, out.data(), 12, out.size() * 4) != MPCA_OK ||
+              out != serial[f])
+            ++mismatches[t];
+          if (mpca_decoder_decode_time(dec.d, (f + 0.37 * (f + 1 < frames)) / fps, out.data(), 12,
+                                       out.size() * 4) != MPCA_OK ||
+              out != timed[f])
+            ++mismatches[t];
+          mpca_decoder_normals(dec.d, out.data(), 12, out.size() * 4, normals.data(), 12,
+                               normals.size() * 4);
+        }
+    });
+  for (std::thread& th : pool) th.join();
+  for (unsigned t = 0; t < threads; ++t) EXPECT_EQ(mismatches[t], 0) << "thread " << t;
+}
+
+TEST(CApi, VersionMatchesTheHeader) {
+  EXPECT_EQ(mpca_version(),
+            MPCA_VERSION_MAJOR * 10000u + MPCA_VERSION_MINOR * 100u + MPCA_VERSION_PATCH);
+}
