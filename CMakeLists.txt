@@ -31,6 +31,9 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 set(MPCA_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 
 # ---------------------------------------------------------------- decoder
@@ -49,7 +52,9 @@ add_library(mpca_decoder STATIC
 )
 target_include_directories(mpca_decoder PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(mpca_decoder PROPERTIES EXPORT_NAME decoder)
 target_link_libraries(mpca_decoder PRIVATE zstd::libzstd_shared draco::draco)
 target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS})
 add_library(mpca::decoder ALIAS mpca_decoder)
@@ -117,6 +122,37 @@ if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
     target_link_libraries(mpca-${tool} PRIVATE mpca_toolkit CLI11::CLI11)
     target_compile_options(mpca-${tool} PRIVATE ${MPCA_WARNINGS})
   endforeach()
+endif()
+
+# ---------------------------------------------------------------- examples
+# Plain C99 against the public header only: what an engine's code sees.
+add_executable(mpca_playback examples/playback.c)
+set_target_properties(mpca_playback PROPERTIES OUTPUT_NAME playback C_STANDARD 99
+  C_STANDARD_REQUIRED ON C_EXTENSIONS OFF RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
+target_link_libraries(mpca_playback PRIVATE mpca_decoder)
+target_compile_options(mpca_playback PRIVATE -Wall -Wextra -pedantic)
+
+# ---------------------------------------------------------------- install
+# Component "decoder": library, header, CMake package, pkg-config file;
+# component "tools": the command-line programs.
+install(TARGETS mpca_decoder EXPORT mpcaTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT decoder)
+install(FILES include/mpca/mpca.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpca COMPONENT decoder)
+set(MPCA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mpca)
+install(EXPORT mpcaTargets NAMESPACE mpca:: DESTINATION ${MPCA_CMAKE_DIR} COMPONENT decoder)
+configure_package_config_file(cmake/mpcaConfig.cmake.in ${CMAKE_BINARY_DIR}/mpcaConfig.cmake
+  INSTALL_DESTINATION ${MPCA_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/mpcaConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/mpcaConfig.cmake ${CMAKE_BINARY_DIR}/mpcaConfigVersion.cmake
+  DESTINATION ${MPCA_CMAKE_DIR} COMPONENT decoder)
+file(RELATIVE_PATH MPCA_PC_RELATIVE_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/mpca-decoder.pc.in ${CMAKE_BINARY_DIR}/mpca-decoder.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/mpca-decoder.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig
+  COMPONENT decoder)
+if(MPCA_BUILD_TOOLS)
+  install(TARGETS mpca-enc mpca-dec mpca-info mpca-seg mpca-rd mpca-gen
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 endif()
 
 if(MPCA_BUILD_TESTS)

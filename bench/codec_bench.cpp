@@ -111,6 +111,26 @@ void BM_DecodeFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeFrame);
 
+// A game's update: a fractional time (two frames blended) plus normals
+// into an interleaved position + normal buffer.
+void BM_DecodeTimeWithNormals(benchmark::State& state) {
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  mpca_decoder* d = file.decoder.get();
+  const mpca_info& info = file.info;
+  std::vector<float> vb(size_t(info.vertex_count) * 6);
+  const double step = 1.0 / 60.0, end = (info.frame_count - 1) / double(info.frames_per_second);
+  double t = 0;
+  for (auto _ : state) {
+    mpca_decoder_decode_time(d, t, vb.data(), 24, vb.size() * 4);
+    if (state.range(0)) mpca_decoder_normals(d, vb.data(), 24, vb.size() * 4, vb.data() + 3, 24, vb.size() * 4 - 12);
+    benchmark::DoNotOptimize(vb.data());
+    t = t + step > end ? 0 : t + step;
+  }
+  state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DecodeTimeWithNormals)->Arg(0)->Arg(1);
+
 // The whole sequence, frame after frame, into one buffer.
 void BM_DecodeSequence(benchmark::State& state) {
   OpenFile file = Open(state);

@@ -25,3 +25,15 @@ mpca_test(motion_test motion_test.cpp test_support.cpp)
 mpca_test(corpus_test corpus_test.cpp test_support.cpp)
 mpca_test(tools_test tools_test.cpp test_support.cpp)
 add_dependencies(tools_test mpca-enc mpca-dec mpca-info mpca-gen mpca-seg mpca-rd)
+
+# The C example, built in-tree, plays a released file at 60 updates a
+# second; and a separate project links the installed package.
+set(MPCA_CONFORMANCE ${PROJECT_SOURCE_DIR}/corpus/conformance)
+add_test(NAME playback_example
+  COMMAND mpca_playback ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
+set_tests_properties(playback_example PROPERTIES
+  PASS_REGULAR_EXPRESSION "played [0-9]+ updates" FAIL_REGULAR_EXPRESSION "playback: ")
+add_test(NAME installed_package_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+    ${PROJECT_SOURCE_DIR} ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
+set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 300)
