@@ -114,7 +114,7 @@ target_compile_options(mpca_io PRIVATE ${MPCA_WARNINGS})
 if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
   find_package(CLI11 2.1 REQUIRED CONFIG)
   add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/mesh_export.cpp
-    tools/plot_canvas.cpp)
+    tools/plot_canvas.cpp tools/glb_builder.cpp tools/gltf_export.cpp)
   target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mpca_toolkit PUBLIC mpca_io mpca_encoder nlohmann_json::nlohmann_json)
   foreach(tool enc dec info gen seg rd)

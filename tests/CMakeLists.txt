@@ -21,6 +21,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(capi_test PRIVATE Threads::Threads)
 mpca_test(io_test io_test.cpp test_support.cpp)
 mpca_test(gltf_test gltf_test.cpp test_support.cpp)
+mpca_test(gltf_export_test gltf_export_test.cpp test_support.cpp)
 mpca_test(motion_test motion_test.cpp test_support.cpp)
 mpca_test(corpus_test corpus_test.cpp test_support.cpp)
 mpca_test(tools_test tools_test.cpp test_support.cpp)
@@ -37,3 +38,14 @@ add_test(NAME installed_package_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
     ${PROJECT_SOURCE_DIR} ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
 set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 300)
+
+# glTF export checked by outside tools: the Khronos validator and three.js
+# (npm, test-only, installed into the build tree; the test skips without).
+add_test(NAME js_tools_setup
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/js/setup.sh ${CMAKE_CURRENT_SOURCE_DIR}/js ${PROJECT_BINARY_DIR}/js)
+set_tests_properties(js_tools_setup PROPERTIES FIXTURES_SETUP js_tools TIMEOUT 400)
+add_test(NAME gltf_export_validator_and_threejs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/js/run_players.sh $<TARGET_FILE_DIR:mpca-dec>
+    ${PROJECT_BINARY_DIR}/js ${PROJECT_SOURCE_DIR} ${MPCA_SHARED_CORPUS})
+set_tests_properties(gltf_export_validator_and_threejs PROPERTIES
+  FIXTURES_REQUIRED js_tools SKIP_RETURN_CODE 77 TIMEOUT 600)

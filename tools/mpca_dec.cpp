@@ -1,4 +1,5 @@
-// mpca-dec: decode an .mpca file into a PC2 point cache or OBJ frames.
+// mpca-dec: decode an .mpca file into a PC2 point cache, OBJ frames, or a
+// glTF binary with morph-target animation.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include "io/obj_sequence.h"
 #include "io/pc2.h"
 #include "mpca/mpca.h"
+#include "tools/gltf_export.h"
 #include "tools/tool_common.h"
 
 namespace fs = std::filesystem;
@@ -48,19 +50,38 @@ FrameRange ParseRange(const std::string& text, uint32_t frames) {
 
 int main(int argc, char** argv) {
   using namespace mpca;
-  CLI::App app{"mpca-dec: decode an .mpca file to a PC2 point cache (with its .obj topology) or to OBJ frames."};
+  CLI::App app{"mpca-dec: decode an .mpca file to a PC2 point cache (with its .obj topology), to OBJ frames, "
+               "or to a glTF binary (.glb) whose morph targets and animation play the compressed file in any glTF runtime."};
   std::string input, output, frames_text;
-  bool force = false;
+  bool force = false, quantize = false;
   app.add_option("input", input, "input .mpca file")->required();
   app.add_option("-o,--output", output,
-                 "OUT.pc2 (writes OUT.obj beside it), a directory for NNNN.obj frames, or a pattern like frames/%04d.obj")
+                 "OUT.pc2 (writes OUT.obj beside it), OUT.glb, a directory for NNNN.obj frames, or a pattern like frames/%04d.obj")
       ->required();
   app.add_option("--frames", frames_text, "decode only frames A:B (A inclusive, B exclusive; either may be omitted)");
   app.add_flag("-f,--force", force, "overwrite existing output files");
+  app.add_flag("--quantize", quantize, ".glb: morph targets as normalized 16-bit integers (KHR_mesh_quantization)");
   CLI11_PARSE(app, argc, argv);
 
   return tools::RunTool("mpca-dec", [&] {
     std::vector<uint8_t> bytes = io::ReadFileBytes(input);
+    std::string ext = fs::path(output).extension().string();
+    for (auto& c : ext) c = char(::tolower(c));
+    if (ext == ".glb") {
+      if (!frames_text.empty()) throw Error("--frames: a .glb holds the whole animation");
+      tools::CheckOutputPath(output, input, force);
+      tools::GltfExportOptions options;
+      options.quantize = quantize;
+      const tools::GltfExportReport r = tools::ExportGltf(bytes, output, options);
+      std::printf("%s: %u morph targets (%u correcting blended joints), %s, %zu bytes\n", output.c_str(),
+                  r.morph_targets, r.correction_targets,
+                  r.joints ? (std::to_string(r.joints) + "-joint skin").c_str() : r.shear ? "affine as two nodes" : "one node",
+                  r.bytes);
+      std::printf("glTF vs mpca: max error %.2e of the bbox diagonal at frames, %.2e half-way between frames\n",
+                  r.keyframe_error, r.between_error);
+      return 0;
+    }
+    if (quantize) throw Error("--quantize applies to .glb output only");
     // The frame count comes from the header alone; then only the requested
     // frames are reconstructed.
     mpca_decoder* raw = nullptr;
@@ -72,8 +93,6 @@ int main(int argc, char** argv) {
     const FrameRange range = ParseRange(frames_text, info.frame_count);
     const Animation a = DecodeAnimation(bytes, input, range.first, range.end - range.first);
 
-    std::string ext = fs::path(output).extension().string();
-    for (auto& c : ext) c = char(::tolower(c));
     if (ext == ".pc2") {
       const std::string topology = fs::path(output).replace_extension(".obj").string();
       tools::CheckOutputPath(output, input, force);
@@ -85,7 +104,7 @@ int main(int argc, char** argv) {
         throw Error(output + ": exists and is not a directory");
       io::WriteObjSequence(output, a, range.first);
     } else {
-      throw Error(output + ": unknown output type (expected .pc2, a directory, or a %d pattern)");
+      throw Error(output + ": unknown output type (expected .pc2, .glb, a directory, or a %d pattern)");
     }
     return 0;
   });

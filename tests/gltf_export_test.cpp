@@ -1,0 +1,135 @@
+// mpca-dec's glTF export as a glTF runtime sees it: mpca's own glTF reader
+// (an implementation of the glTF animation, morph and skinning rules that
+// shares no code with the exporter) plays the exported file, and every
+// frame must match the mpca decoder. tests/js runs the same check with
+// three.js and the Khronos validator.
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "codec/decode_animation.h"
+#include "codec/encoder.h"
+#include "codec/metrics.h"
+#include "io/file_util.h"
+#include "io/gltf_reader.h"
+#include "io/input.h"
+#include "tests/test_support.h"
+#include "tools/gltf_export.h"
+
+using namespace mpca;
+
+namespace {
+
+// Largest vertex error of the exported file played by the glTF reader, over
+// the decoded sequence's bounding-box diagonal.
+double PlayedError(const std::vector<uint8_t>& file, const std::string& glb) {
+  const Animation decoded = DecodeAnimation(file, "file");
+  io::GltfOptions options;
+  options.fps = decoded.fps;
+  const Animation played = io::ReadGltf(glb, options);
+  EXPECT_EQ(played.vertex_count, decoded.vertex_count);
+  EXPECT_EQ(played.frame_count, decoded.frame_count);
+  EXPECT_EQ(played.triangles, decoded.triangles);  // vertex order and faces kept
+  if (played.frame_count != decoded.frame_count || played.vertex_count != decoded.vertex_count) return 1e9;
+  double worst = 0;
+  for (size_t i = 0; i < decoded.positions.size(); ++i)
+    worst = std::max(worst, std::abs(double(played.positions[i]) - decoded.positions[i]));
+  return worst / BoundingDiagonal(decoded);
+}
+
+nlohmann::json GlbJson(const std::string& path) {
+  const std::vector<uint8_t> b = io::ReadFileBytes(path);
+  const uint32_t length = b[12] | b[13] << 8 | b[14] << 16 | uint32_t(b[15]) << 24;
+  return nlohmann::json::parse(b.begin() + 20, b.begin() + 20 + length);
+}
+
+struct Case {
+  const char* name;
+  std::vector<uint8_t> (*file)();
+};
+
+std::vector<uint8_t> ReleasedV1() {
+  return io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-v1.0.mpca");
+}
+std::vector<uint8_t> ReleasedV2() {
+  return io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-medium-v2.0.mpca");
+}
+std::vector<uint8_t> UnalignedPca() {
+  EncodeOptions o;
+  o.method = Method::kPca;
+  o.align = false;
+  return Encode(test::SmallCreature(), o).bytes;
+}
+
+class Export : public ::testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(Export, EveryFramePlaysAsDecoded) {
+  const std::vector<uint8_t> file = GetParam().file();
+  const std::string dir = test::TempDir("gltf-export");
+  for (bool quantize : {false, true}) {
+    const std::string glb = dir + "/" + GetParam().name + (quantize ? "-q" : "") + ".glb";
+    tools::GltfExportOptions options;
+    options.quantize = quantize;
+    const tools::GltfExportReport r = tools::ExportGltf(file, glb, options);
+    EXPECT_LT(r.keyframe_error, quantize ? 1e-5 : 1e-6);
+    EXPECT_LT(PlayedError(file, glb), 1e-4) << glb;
+    const nlohmann::json j = GlbJson(glb);
+    EXPECT_EQ(j.contains("extensionsRequired"), quantize);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, Export,
+                         ::testing::Values(Case{"released_v1", ReleasedV1}, Case{"released_v2", ReleasedV2},
+                                           Case{"unaligned", UnalignedPca}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(GltfExport, PartsBecomeSparseTargetsOverTheirVertices) {
+  const std::vector<uint8_t> file = ReleasedV2();
+  const std::string glb = test::TempDir("gltf-sparse") + "/parts.glb";
+  const tools::GltfExportReport r = tools::ExportGltf(file, glb, {});
+  const nlohmann::json j = GlbJson(glb);
+  const auto& targets = j["meshes"][0]["primitives"][0]["targets"];
+  ASSERT_EQ(targets.size(), r.morph_targets);
+  EXPECT_GT(r.joints, 1u);  // parts with their own maps: one joint each
+  size_t sparse = 0;
+  for (const auto& t : targets) {
+    const auto& a = j["accessors"][t["POSITION"].get<size_t>()];
+    if (a.contains("sparse")) {
+      ++sparse;
+      EXPECT_LT(a["sparse"]["count"].get<uint32_t>(), a["count"].get<uint32_t>());
+    }
+  }
+  EXPECT_GT(sparse, 0u);
+}
+
+TEST(GltfExport, QuantizedTargetsAreSmaller) {
+  const std::vector<uint8_t> file = ReleasedV2();
+  const std::string dir = test::TempDir("gltf-quantized");
+  tools::GltfExportOptions q;
+  q.quantize = true;
+  EXPECT_LT(tools::ExportGltf(file, dir + "/q.glb", q).bytes, tools::ExportGltf(file, dir + "/f.glb", {}).bytes);
+}
+
+TEST(GltfExport, RefusesACorruptFileWithoutWritingOutput) {
+  std::vector<uint8_t> file = ReleasedV1();
+  file[file.size() / 2] ^= 0x40;
+  const std::string glb = test::TempDir("gltf-corrupt") + "/out.glb";
+  EXPECT_THROW(tools::ExportGltf(file, glb, {}), Error);
+  EXPECT_FALSE(std::ifstream(glb).good());
+}
+
+// CesiumMan's parts have their own maps and share border vertices: the
+// blended vertices need correction targets to stay exact.
+TEST(GltfExport, BlendedVerticesAcrossJointsStayExact) {
+  MPCA_REQUIRE_CORPUS();
+  io::InputOptions in;
+  const Animation a = io::ReadAnimation(test::SharedCorpus() + "/CesiumMan/CesiumMan.glb", in);
+  const std::vector<uint8_t> file = Encode(a, {}).bytes;
+  const std::string glb = test::TempDir("gltf-cesium") + "/cesium.glb";
+  const tools::GltfExportReport r = tools::ExportGltf(file, glb, {});
+  EXPECT_GT(r.joints, 1u);
+  EXPECT_GT(r.correction_targets, 0u);
+  EXPECT_LT(r.keyframe_error, 2e-5);
+  EXPECT_LT(PlayedError(file, glb), 1e-4);
+}
