@@ -80,6 +80,25 @@ TEST(Tools, EncodeDecodeInfoRoundTrip) {
   EXPECT_NE(text.out.find("BASE"), std::string::npos);
 }
 
+TEST(Tools, DecodeToGlbReportsItsErrorAndRefusesMisuse) {
+  const std::string dir = Sample("glb");
+  ASSERT_EQ(Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/c.mpca -q").exit_code, 0);
+  ToolRun glb = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/c.glb");
+  ASSERT_EQ(glb.exit_code, 0) << glb.err;
+  EXPECT_NE(glb.out.find("of the bbox diagonal at frames"), std::string::npos) << glb.out;
+  std::vector<uint8_t> head = io::ReadFileBytes(dir + "/c.glb");
+  ASSERT_GT(head.size(), 12u);
+  EXPECT_EQ(std::string(head.begin(), head.begin() + 4), "glTF");
+  EXPECT_NE(Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/c.glb").exit_code, 0);  // exists, no -f
+  ToolRun frames = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/d.glb --frames 1:3");
+  EXPECT_NE(frames.exit_code, 0);
+  EXPECT_EQ(Lines(frames.err), 1u) << frames.err;
+  EXPECT_FALSE(fs::exists(dir + "/d.glb"));
+  ToolRun quantize = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/d.pc2 --quantize");
+  EXPECT_NE(quantize.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir + "/d.pc2"));
+}
+
 TEST(Tools, BadInputGivesOneLineAndNoOutput) {
   const std::string dir = Sample("bad");
   ToolRun missing = Tool("mpca-enc " + dir + "/nope.pc2 -o " + dir + "/x.mpca");
