@@ -5,6 +5,8 @@ project(mpca VERSION 0.3.0 LANGUAGES C CXX)
 option(MPCA_BUILD_TOOLS "Build mpca-enc, mpca-dec, mpca-info and the corpus generator" ON)
 option(MPCA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MPCA_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MPCA_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(MPCA_FUZZ "Also build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -22,6 +24,20 @@ string(REGEX REPLACE "[^0-9;]" "" _mpca_version_digits "${_mpca_version_lines}")
 string(REPLACE ";" "." _mpca_header_version "${_mpca_version_digits}")
 if(NOT _mpca_header_version STREQUAL PROJECT_VERSION)
   message(FATAL_ERROR "include/mpca/mpca.h says ${_mpca_header_version}, project() says ${PROJECT_VERSION}")
+endif()
+
+# Hardened builds (scripts/hardening-tests.sh): sanitizers abort on the
+# first report so that a test fails; fuzzing adds coverage instrumentation.
+if(MPCA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+    $<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MPCA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MPCA_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
@@ -114,7 +130,8 @@ target_compile_options(mpca_io PRIVATE ${MPCA_WARNINGS})
 if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
   find_package(CLI11 2.1 REQUIRED CONFIG)
   add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/mesh_export.cpp
-    tools/plot_canvas.cpp tools/glb_builder.cpp tools/gltf_export.cpp)
+    tools/plot_canvas.cpp tools/glb_builder.cpp tools/gltf_export.cpp
+    tools/file_report.cpp)
   target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mpca_toolkit PUBLIC mpca_io mpca_encoder nlohmann_json::nlohmann_json)
   foreach(tool enc dec info gen seg rd)

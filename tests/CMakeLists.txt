@@ -34,10 +34,13 @@ add_test(NAME playback_example
   COMMAND mpca_playback ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
 set_tests_properties(playback_example PROPERTIES
   PASS_REGULAR_EXPRESSION "played [0-9]+ updates" FAIL_REGULAR_EXPRESSION "playback: ")
-add_test(NAME installed_package_consumer
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
-    ${PROJECT_SOURCE_DIR} ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
-set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 300)
+# (Not in sanitizer builds: an outside project would need their runtime.)
+if(NOT MPCA_SANITIZE AND NOT MPCA_FUZZ)
+  add_test(NAME installed_package_consumer
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR} ${MPCA_CONFORMANCE}/creature-medium-v2.0.mpca)
+  set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 300)
+endif()
 
 # glTF export checked by outside tools: the Khronos validator and three.js
 # (npm, test-only, installed into the build tree; the test skips without).
@@ -49,3 +52,4 @@ add_test(NAME gltf_export_validator_and_threejs
     ${PROJECT_BINARY_DIR}/js ${PROJECT_SOURCE_DIR} ${MPCA_SHARED_CORPUS})
 set_tests_properties(gltf_export_validator_and_threejs PROPERTIES
   FIXTURES_REQUIRED js_tools SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_subdirectory(fuzz)

@@ -1,0 +1,61 @@
+// Encode -> decode on animations built from the input: a small grid mesh
+// whose vertices move by amounts read from the bytes. Checks what a user
+// relies on: the encoder either refuses with mpca::Error or writes a file
+// that decodes to the same vertex count, frames and triangle set (Edgebreaker
+// keeps each triangle and its winding, not face order); and the same
+// input always gives the same bytes (tools stay pure functions of input).
+#include <cmath>
+#include <cstdlib>
+
+#include "codec/decode_animation.h"
+#include "codec/enc_topology.h"
+#include "codec/encoder.h"
+
+namespace {
+
+mpca::Animation Build(const uint8_t* data, size_t size) {
+  mpca::Animation a;
+  const uint32_t side = 2 + data[0] % 6, frames = 1 + data[1] % 12;
+  a.vertex_count = side * side;
+  a.frame_count = frames;
+  for (uint32_t y = 0; y + 1 < side; ++y)
+    for (uint32_t x = 0; x + 1 < side; ++x) {
+      const uint32_t v = y * side + x;
+      a.triangles.insert(a.triangles.end(), {v, v + 1, v + side, v + 1, v + side + 1, v + side});
+    }
+  // Scale from 1e-6 to 1e6: relative precision must not depend on units.
+  const float scale = float(std::pow(10.0, int(data[2] % 13) - 6));
+  size_t at = 4;
+  for (uint32_t f = 0; f < frames; ++f)
+    for (uint32_t v = 0; v < a.vertex_count; ++v) {
+      const float base[3] = {float(v % side), float(v / side), 0.0f};
+      for (int c = 0; c < 3; ++c) {
+        const int8_t wiggle = at < size ? int8_t(data[at++]) : 0;
+        a.positions.push_back(scale * (base[c] + wiggle / 32.0f));
+      }
+    }
+  return a;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 4) return 0;
+  const mpca::Animation a = Build(data, size);
+  mpca::EncodeOptions options;
+  options.method = data[3] & 1 ? mpca::Method::kMotion : mpca::Method::kPca;
+  options.target_error = 0.1 + (data[3] >> 1) % 20 * 0.1;
+  options.align = (data[3] & 0x80) == 0;
+  std::vector<uint8_t> first;
+  try {
+    first = mpca::Encode(a, options).bytes;
+  } catch (const mpca::Error&) {
+    return 0;  // refused with a message
+  }
+  if (mpca::Encode(a, options).bytes != first) std::abort();  // not deterministic
+  const mpca::Animation back = mpca::DecodeAnimation(first, "fuzz");
+  if (back.vertex_count != a.vertex_count || back.frame_count != a.frame_count || 
+      mpca::enc::CanonicalTriangles(back.triangles) != mpca::enc::CanonicalTriangles(a.triangles))
+    std::abort();
+  return 0;
+}
