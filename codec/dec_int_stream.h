@@ -14,4 +14,9 @@ namespace mpca::dec {
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
                                  Memory& memory, float* out);
 
+// The checks of DecodeQuantizedArray that need no memory, on a copy of the
+// reader: callers run it before allocating the array's destination, so
+// counts a header forged without matching payload allocate nothing.
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length);
+
 }  // namespace mpca::dec

@@ -103,13 +103,24 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   }
   if (components != m->component_count) return MPCA_ERROR_MALFORMED;
   if (memberships > UINT32_MAX) return MPCA_ERROR_MALFORMED;
+  // Every vertex is in some part: fewer memberships than vertices is a
+  // forged count, refused before the per-vertex tables are allocated.
+  if (memberships < m->vertex_count) return MPCA_ERROR_MALFORMED;
 
+  mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  if (s != MPCA_OK) return s;
   float* ids = memory.Array<float>(memberships);
-  float* weights = memory.Array<float>(memberships);
-  float* total = memory.Array<float>(m->vertex_count);
-  uint32_t* seen = memory.Array<uint32_t>(m->vertex_count);  // last part (+1) holding each vertex
-  mpca_status s = (ids && weights && total && seen) ? MPCA_OK : memory.status();
-  if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids);
+  float* weights = nullptr;
+  float* total = nullptr;
+  uint32_t* seen = nullptr;  // last part (+1) holding each vertex
+  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids) : memory.status();
+  if (s == MPCA_OK) s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  if (s == MPCA_OK) {
+    weights = memory.Array<float>(memberships);
+    total = memory.Array<float>(m->vertex_count);
+    seen = memory.Array<uint32_t>(m->vertex_count);
+    if (!weights || !total || !seen) s = memory.status();
+  }
   if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights);
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
   // Ids below N and distinct within a part (in any order: encoders order
@@ -159,12 +170,16 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
                              format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part) {
   const uint32_t n = part->vertex_count, k = part->component_count;
   const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
+  mpca_status s = CheckQuantizedArray(mean_in, 3, n);
+  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n);
+  if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames);
+  if (s != MPCA_OK) return s;
   if (!(part->mean = memory.Array<float>(uint64_t(n) * 3))) return memory.status();
   if (!(part->bases = memory.Array<float>(uint64_t(n) * 3 * k))) return memory.status();
   if (!(part->coefficients = memory.Array<float>(uint64_t(frames) * k))) return memory.status();
   float* planar = memory.Array<float>(uint64_t(n) * 3 * (k > 0 ? k : 1));
   if (!planar) return memory.status();
-  mpca_status s = DecodeQuantizedArray(mean_in, 3, n, memory, planar);
+  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar);
   if (s == MPCA_OK) PlanarToInterleaved(planar, n, part->mean);
   if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar);
   if (s == MPCA_OK)
@@ -189,6 +204,7 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
 // affine entries, or seven similarity parameters expanded to matrices.
 mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, Memory& memory, float** out) {
   const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
+  if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames); s != MPCA_OK) return s;
   float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
   if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries))) {
     memory.Free(by_entry);

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The hardened half of CI: the whole test suite built with clang under
+# AddressSanitizer + UndefinedBehaviorSanitizer (with the libFuzzer targets
+# in the same build), then every fuzz target for a bounded time.
+#   scripts/hardening-tests.sh [SECONDS_PER_FUZZ_TARGET=60]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+build=${MPCA_HARDENED_BUILD:-build-hardened}
+bash scripts/install-deps.sh --hardening
+CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release \
+  -DMPCA_SANITIZE=ON -DMPCA_FUZZ=ON -DMPCA_BUILD_BENCH=OFF
+cmake --build "$build" -j2
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir "$build" --output-on-failure -j2
+bash tests/fuzz/run_fuzzers.sh "$build" "$seconds"

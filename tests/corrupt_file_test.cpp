@@ -1,0 +1,279 @@
+// The corrupt-file suite: every way a file can be damaged or forged that
+// the issue tracker lists, on a released file of each version. Each case
+// must end in a status code; a sanitizer build (scripts/hardening-tests.sh)
+// turns any out-of-bounds access or undefined behaviour into a failure.
+// Counts of cases run are printed so bench/results.md can report them.
+#include <cstring>
+#include <random>
+
+#include "codec/dec_model.h"
+#include "codec/enc_topology.h"
+#include "format/format_shared.h"
+#include "io/file_util.h"
+#include "mpca/mpca.h"
+#include "tests/chunk_edit.h"
+#include "tests/test_support.h"
+
+using namespace mpca;
+using test::FindChunk;
+using test::JoinChunks;
+using test::RawFile;
+using test::SplitChunks;
+
+namespace {
+
+std::vector<uint8_t> Released(const char* name) {
+  return io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/" + name);
+}
+
+// Counts the bytes the decoder holds through its allocator hook.
+struct TrackingAllocator {
+  size_t current = 0, peak = 0;
+  mpca_allocator hook() {
+    return {this,
+            [](void* self, size_t size) -> void* {
+              auto* t = static_cast<TrackingAllocator*>(self);
+              auto* block = static_cast<size_t*>(std::malloc(size + 16));
+              if (!block) return nullptr;
+              block[0] = size;
+              t->current += size;
+              t->peak = std::max(t->peak, t->current);
+              return block + 2;
+            },
+            [](void* self, void* p) {
+              if (!p) return;
+              auto* block = static_cast<size_t*>(p) - 2;
+              static_cast<TrackingAllocator*>(self)->current -= block[0];
+              std::free(block);
+            }};
+  }
+};
+
+// Opens through the C API; a file that opens must decode every frame.
+mpca_status Open(const std::vector<uint8_t>& bytes, const mpca_limits* limits = nullptr,
+                 TrackingAllocator* tracking = nullptr) {
+  mpca_allocator hook{};
+  if (tracking) hook = tracking->hook();
+  mpca_decoder* d = nullptr;
+  const mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), tracking ? &hook : nullptr, limits, &d);
+  if (s == MPCA_OK) {
+    mpca_info info;
+    mpca_decoder_info(d, &info);
+    std::vector<float> frame(size_t(info.vertex_count) * 3);
+    for (uint32_t f = 0; f < info.frame_count; ++f)
+      EXPECT_EQ(mpca_decoder_decode_frame(d, f, frame.data(), 12, frame.size() * 4), MPCA_OK);
+  } else {
+    EXPECT_EQ(d, nullptr);
+  }
+  mpca_decoder_destroy(d);
+  if (tracking) EXPECT_EQ(tracking->current, 0u) << "the decoder leaked through its allocator";
+  return s;
+}
+
+// The test-only switch: parse with CRC checks off, so that damage reaches
+// the payload parsers; a model that opens is reconstructed at every frame.
+mpca_status OpenWithoutCrc(const std::vector<uint8_t>& bytes) {
+  dec::OpenOptions options;
+  options.verify_crc = false;
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::Model model;
+  mpca_status s = dec::OpenModel(bytes.data(), bytes.size(), options, memory, &model);
+  if (s == MPCA_OK) {
+    std::vector<float> frame(size_t(model.vertex_count) * 3);
+    for (uint32_t f = 0; f < model.frame_count; ++f) dec::ReconstructFrame(model, f, frame.data(), 3);
+  }
+  dec::FreeModel(memory, &model);
+  return s;
+}
+
+bool IsKnownStatus(mpca_status s) { return std::string(mpca_status_string(s)) != "unknown status"; }
+
+class EachFile : public ::testing::TestWithParam<const char*> {
+ protected:
+  std::vector<uint8_t> File() const { return Released(GetParam()); }
+};
+
+}  // namespace
+
+TEST_P(EachFile, EveryBitFlipIsRefusedWithCrcChecking) {
+  const std::vector<uint8_t> file = File();
+  size_t cases = 0;
+  for (size_t i = 0; i < file.size(); ++i)
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<uint8_t> bad = file;
+      bad[i] ^= uint8_t(1u << bit);
+      const mpca_status s = Open(bad);
+      ++cases;
+      // Only the minor version (bytes 10-11) is outside every check: a
+      // newer minor version must decode.
+      if (i == 10 || i == 11) continue;
+      ASSERT_NE(s, MPCA_OK) << "byte " << i << " bit " << bit;
+    }
+  std::printf("[ cases    ] %zu single-bit flips, CRC on\n", cases);
+}
+
+TEST_P(EachFile, EveryByteFlippedReachesTheParsersWithoutCrc) {
+  const std::vector<uint8_t> file = File();
+  // Every bit of every byte on the small file; one bit per byte, in turn,
+  // on the larger one (each open there decodes Draco and every table).
+  const int bits = file.size() < 4096 ? 8 : 1;
+  size_t cases = 0, refused = 0;
+  for (size_t i = format::kFileHeaderSize; i < file.size(); ++i)
+    for (int b = 0; b < bits; ++b) {
+      const int bit = bits == 8 ? b : int(i % 8);
+      std::vector<uint8_t> bad = file;
+      bad[i] ^= uint8_t(1u << bit);
+      const mpca_status s = OpenWithoutCrc(bad);
+      ASSERT_TRUE(IsKnownStatus(s));
+      refused += s != MPCA_OK;
+      ++cases;
+    }
+  std::printf("[ cases    ] %zu single-bit flips, CRC off, %zu refused by the parsers\n", cases, refused);
+  EXPECT_GT(refused, cases / 4);  // the parsers, not just the CRC, catch damage
+}
+
+TEST_P(EachFile, HugeCountsStayWithinTheCallersMemoryLimit) {
+  const RawFile file = SplitChunks(File());
+  ASSERT_EQ(file.chunks[0].type, format::kChunkHeader);
+  mpca_limits limits{};
+  limits.max_memory = uint64_t(64) << 20;
+  size_t cases = 0;
+  // HEAD: vertices, frames, triangles at 0, 4, 8; components at 20.
+  for (size_t offset : {0, 4, 8, 20})
+    for (uint32_t value : {0xFFFFFFFFu, 0x80000000u, 1u << 24, 1u << 22, 1u << 16}) {
+      RawFile bomb = file;
+      std::memcpy(bomb.chunks[0].payload.data() + offset, &value, 4);
+      const mpca_limits* tight = &limits;
+      for (const mpca_limits* l : {static_cast<const mpca_limits*>(nullptr), tight}) {
+        TrackingAllocator tracking;
+        const mpca_status s = Open(JoinChunks(bomb), l, &tracking);
+        EXPECT_NE(s, MPCA_OK) << "offset " << offset << " value " << value;
+        // Refused before the tables are allocated: nothing near the limit.
+        EXPECT_LE(tracking.peak, size_t(4) << 20) << "offset " << offset << " value " << value;
+        ++cases;
+      }
+    }
+  // PART (version 2): the part count and each part's vertex and component counts.
+  const int part = FindChunk(file, format::kChunkParts);
+  if (part >= 0)
+    for (size_t offset = 0; offset + 4 <= file.chunks[size_t(part)].payload.size() && offset < 40; offset += 1) {
+      RawFile bomb = file;
+      const uint32_t value = 0x7FFFFFFFu;
+      std::memcpy(bomb.chunks[size_t(part)].payload.data() + offset, &value, 4);
+      TrackingAllocator tracking;
+      EXPECT_NE(Open(JoinChunks(bomb), &limits, &tracking), MPCA_OK) << "PART offset " << offset;
+      EXPECT_LE(tracking.peak, limits.max_memory);
+      ++cases;
+    }
+  std::printf("[ cases    ] %zu forged counts\n", cases);
+}
+
+TEST_P(EachFile, EmptiedDuplicatedAndReorderedChunks) {
+  const RawFile file = SplitChunks(File());
+  size_t cases = 0;
+  for (size_t i = 0; i < file.chunks.size(); ++i) {
+    const bool ancillary = (file.chunks[i].flags & format::kChunkFlagCritical) == 0;
+    const bool end = file.chunks[i].type == format::kChunkEnd;
+    {  // zero-length payload
+      RawFile bad = file;
+      bad.chunks[i].payload.clear();
+      const mpca_status s = Open(JoinChunks(bad));
+      if (!ancillary && !end) EXPECT_NE(s, MPCA_OK) << "empty chunk " << i;
+      ++cases;
+    }
+    {  // the chunk twice
+      RawFile bad = file;
+      bad.chunks.insert(bad.chunks.begin() + long(i), bad.chunks[i]);
+      const mpca_status s = Open(JoinChunks(bad));
+      if (!ancillary) EXPECT_TRUE(s == MPCA_ERROR_DUPLICATE_CHUNK || s == MPCA_ERROR_TRAILING_DATA) << i;
+      ++cases;
+    }
+    if (i + 1 < file.chunks.size()) {  // swapped with the next one
+      RawFile bad = file;
+      std::swap(bad.chunks[i], bad.chunks[i + 1]);
+      const mpca_status s = Open(JoinChunks(bad));
+      // The order between HEAD and MEND is free (spec 2.2): only moving
+      // those two is an error.
+      if (i == 0 || i + 2 == file.chunks.size()) EXPECT_NE(s, MPCA_OK) << "swap " << i;
+      else EXPECT_EQ(s, MPCA_OK) << "swap " << i;
+      ++cases;
+    }
+    {  // dropped
+      RawFile bad = file;
+      bad.chunks.erase(bad.chunks.begin() + long(i));
+      const mpca_status s = Open(JoinChunks(bad));
+      if (!ancillary) EXPECT_NE(s, MPCA_OK) << "dropped " << i;
+      ++cases;
+    }
+  }
+  std::printf("[ cases    ] %zu emptied, duplicated, swapped or dropped chunks\n", cases);
+}
+
+TEST_P(EachFile, ChunkLengthsPastTheEnd) {
+  const std::vector<uint8_t> file = File();
+  const RawFile split = SplitChunks(file);
+  size_t at = format::kFileHeaderSize, cases = 0;
+  for (const auto& c : split.chunks) {
+    for (uint32_t length : {uint32_t(file.size() - at), uint32_t(file.size()), 0xFFFFFFFFu, 0x7FFFFFF0u}) {
+      std::vector<uint8_t> bad = file;
+      std::memcpy(bad.data() + at + 4, &length, 4);
+      EXPECT_NE(Open(bad), MPCA_OK) << "chunk at " << at;
+      EXPECT_NE(OpenWithoutCrc(bad), MPCA_OK) << "chunk at " << at;
+      ++cases;
+    }
+    at += format::kChunkHeaderSize + c.payload.size() + format::kChunkTrailerSize;
+  }
+  std::printf("[ cases    ] %zu chunk lengths past the end\n", cases);
+}
+
+TEST_P(EachFile, GarbageInTheDracoPayload) {
+  const RawFile file = SplitChunks(File());
+  const int topo = FindChunk(file, format::kChunkTopology);
+  ASSERT_GE(topo, 0);
+  std::mt19937 random(7);
+  size_t cases = 0;
+  const std::vector<uint8_t>& payload = file.chunks[size_t(topo)].payload;
+  for (int trial = 0; trial < 300; ++trial) {
+    RawFile bad = file;
+    std::vector<uint8_t>& p = bad.chunks[size_t(topo)].payload;
+    switch (trial % 3) {
+      case 0:  // random bytes after the coder byte
+        for (size_t i = 1; i < p.size(); ++i) p[i] = uint8_t(random());
+        break;
+      case 1:  // a few bytes changed
+        for (int k = 0; k < 4; ++k) p[1 + random() % (p.size() - 1)] ^= uint8_t(1 + random() % 255);
+        break;
+      default:  // cut short
+        p.resize(1 + random() % (payload.size() - 1));
+    }
+    const mpca_status s = Open(JoinChunks(bad));
+    EXPECT_TRUE(IsKnownStatus(s));
+    ++cases;
+  }
+  std::printf("[ cases    ] %zu damaged Draco payloads\n", cases);
+}
+
+TEST(CorruptFile, TriangleIndicesOutOfRange) {
+  const RawFile file = SplitChunks(Released("creature-v1.0.mpca"));
+  uint32_t n;
+  std::memcpy(&n, file.chunks[0].payload.data(), 4);
+  // Draco connectivity whose faces reach vertex n (one past the last).
+  for (uint8_t coder : {format::kTopologyDracoSequential, format::kTopologyDracoEdgebreaker}) {
+    std::vector<uint32_t> triangles;
+    for (uint32_t v = 0; v + 2 < n + 1; ++v) triangles.insert(triangles.end(), {v, v + 1, v + 2});
+    const enc::TopologyChoice choice = enc::EncodeTopology(triangles, n + 1);
+    if (choice.coder != coder && coder == format::kTopologyDracoEdgebreaker) continue;
+    RawFile bad = file;
+    bad.chunks[size_t(FindChunk(file, format::kChunkTopology))].payload = choice.payload;
+    EXPECT_EQ(Open(JoinChunks(bad)), MPCA_ERROR_TOPOLOGY);
+  }
+  // And the header claiming one vertex fewer than the faces use.
+  RawFile fewer = file;
+  const uint32_t less = n - 1;
+  std::memcpy(fewer.chunks[0].payload.data(), &less, 4);
+  EXPECT_NE(Open(JoinChunks(fewer)), MPCA_OK);
+}
+
+INSTANTIATE_TEST_SUITE_P(Released, EachFile,
+                         ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca"),
+                         [](const auto& info) { return std::string(info.param).find("v2") != std::string::npos ? "v2" : "v1"; });
