@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "codec/enc_align.h"
 #include "codec/similarity_map.h"
@@ -27,7 +28,7 @@ void PrepareSimilarity(const Animation& a, double budget, double noise_step, Pre
   for (uint32_t i = 0; i < n; ++i) c0 += Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]);
   c0 /= double(n);
   for (uint32_t i = 0; i < n; ++i) spread += (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).squaredNorm();
-  spread = std::max(spread, 1e-30);
+  spread = std::max(spread, std::numeric_limits<double>::min());
   const double weight[kSimilarityEntries] = {2 * spread / 3, 2 * spread / 3, 2 * spread / 3, double(n), double(n),
                                              double(n), spread};
   p->alignment.runs = kSimilarityEntries;
@@ -80,7 +81,7 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
     ApplyMap(inv0, a.Frame(0), n, aligned0.data());
     for (uint32_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) w[c] += aligned0[3 * i + uint32_t(c)] * aligned0[3 * i + uint32_t(c)];
-    const double floor = 1e-12 * (w[0] + w[1] + w[2]) + 1e-30;
+    const double floor = 1e-12 * (w[0] + w[1] + w[2]) + std::numeric_limits<double>::min();
     p.alignment.runs = format::kAlignEntries;
     p.alignment.run_length = m;
     p.alignment.steps.resize(format::kAlignEntries);

@@ -4,8 +4,9 @@
 #include <cmath>
 
 namespace mpca {
-
-double KgDenominator(const Animation& a) {
+namespace {
+// Sum of squared distances to each frame's centroid.
+double SpatialSpread(const Animation& a) {
   double total = 0;
   for (uint32_t f = 0; f < a.frame_count; ++f) {
     const float* p = a.Frame(f);
@@ -21,6 +22,25 @@ double KgDenominator(const Animation& a) {
   }
   return total;
 }
+}  // namespace
+
+// ||A - E(A)||^2 with E(A) each frame's centroid. Where that is zero (one
+// vertex, or all vertices at one point in every frame) the spread about the
+// whole sequence's centroid stands in, so the error stays relative to the
+// motion; it is zero only for a single point that never moves.
+double KgDenominator(const Animation& a) {
+  double temporal = 0, all[3] = {0, 0, 0};
+  for (size_t i = 0; i < a.positions.size(); ++i) all[i % 3] += a.positions[i];
+  const double points = double(a.vertex_count) * a.frame_count;
+  for (double& v : all) v = points > 0 ? v / points : 0;
+  for (size_t i = 0; i < a.positions.size(); ++i) {
+    const double d = a.positions[i] - all[i % 3];
+    temporal += d * d;
+  }
+  const double spatial = SpatialSpread(a);
+  return spatial > 0 ? spatial : temporal;
+}
+
 
 double BoundingDiagonal(const Animation& a) {
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};

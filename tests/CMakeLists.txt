@@ -26,7 +26,9 @@ mpca_test(gltf_export_test gltf_export_test.cpp test_support.cpp)
 mpca_test(motion_test motion_test.cpp test_support.cpp)
 mpca_test(corpus_test corpus_test.cpp test_support.cpp)
 mpca_test(tools_test tools_test.cpp test_support.cpp)
+mpca_test(bad_input_test bad_input_test.cpp test_support.cpp)
 add_dependencies(tools_test mpca-enc mpca-dec mpca-info mpca-gen mpca-seg mpca-rd)
+add_dependencies(bad_input_test mpca-enc)
 
 # The C example, built in-tree, plays a released file at 60 updates a
 # second; and a separate project links the installed package.

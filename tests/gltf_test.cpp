@@ -106,3 +106,61 @@ TEST(Gltf, BufferUriOutsideTheFolderIsRefused) {
   std::ofstream(test::TempDir("gltf-escape-target") + "/../elsewhere.bin") << "x";
   EXPECT_THROW(io::ReadGltf(path, {}), Error);
 }
+
+// Variants of the animated triangle for the inputs content tools export.
+namespace {
+json Load(const std::string& path) { return json::parse(std::ifstream(path)); }
+void Save(const std::string& path, const json& j) { std::ofstream(path) << j.dump(); }
+std::string Message(const std::string& path) {
+  try {
+    io::ReadGltf(path, {});
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Gltf, NoAnimationIsRefusedWithAMessage) {
+  const std::string dir = test::TempDir("gltf-still");
+  const std::string path = WriteAnimatedTriangle(dir);
+  json j = Load(path);
+  j.erase("animations");
+  Save(path, j);
+  EXPECT_NE(Message(path).find("no animation"), std::string::npos) << Message(path);
+}
+
+TEST(Gltf, RigidNodeAnimationBakesTheMovingMesh) {
+  // The step clip only moves a node: every vertex moves with it.
+  const std::string path = WriteAnimatedTriangle(test::TempDir("gltf-rigid"));
+  io::GltfOptions o;
+  o.clip = "step";
+  o.fps = 4;
+  const Animation a = io::ReadGltf(path, o);
+  ASSERT_EQ(a.vertex_count, 3u);
+  for (uint32_t f = 0; f < a.frame_count; ++f)
+    for (uint32_t v = 1; v < 3; ++v)
+      for (int c = 0; c < 3; ++c)  // the triangle's shape is rigid
+        EXPECT_NEAR(a.Frame(f)[3 * v + c] - a.Frame(f)[c], a.Frame(0)[3 * v + c] - a.Frame(0)[c], 1e-6);
+  EXPECT_NE(a.Frame(0)[1], a.Frame(a.frame_count - 1)[1]);
+}
+
+TEST(Gltf, PointAndLinePrimitivesAreSkippedOrRefused) {
+  const std::string dir = test::TempDir("gltf-modes");
+  const std::string path = WriteAnimatedTriangle(dir);
+  json j = Load(path);
+  for (int mode : {0, 1, 2, 3}) {  // POINTS, LINES, LINE_LOOP, LINE_STRIP
+    j["meshes"][0]["primitives"][0]["mode"] = mode;
+    Save(path, j);
+    EXPECT_NE(Message(path).find("no triangle meshes"), std::string::npos) << mode << ": " << Message(path);
+  }
+  // Beside a triangle primitive, a line primitive is left out.
+  j["meshes"][0]["primitives"][0]["mode"] = 4;
+  j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 1}});
+  Save(path, j);
+  EXPECT_EQ(io::ReadGltf(path, {}).vertex_count, 3u);
+  // An unknown mode is not a triangle mode either.
+  j["meshes"][0]["primitives"][0]["mode"] = 9;
+  Save(path, j);
+  EXPECT_FALSE(Message(path).empty());
+}
