@@ -11,6 +11,11 @@ prefix=$work/prefix
 
 cmake --install "$build" --prefix "$prefix" --component decoder >/dev/null
 test -f "$prefix/include/mpca/mpca.h"
+# The runtime library carries no encoder-only code.
+lib=$(find "$prefix" -name libmpca_decoder.a)
+if nm -C "$lib" | grep -E ' [TtWw] .*(tinygltf|Eigen::|mpca::enc::|mpca::Encode)' | head -3 | grep .; then
+  echo "encoder-only code in $lib"; exit 1
+fi
 if find "$prefix" -name '*.h' ! -name mpca.h | grep -q .; then
   echo "internal headers were installed:"; find "$prefix" -name '*.h'; exit 1
 fi
