@@ -426,7 +426,7 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
                                                   {"type", "SCALAR"}, {"min", {times.front()}}, {"max", {times.back()}}});
   auto add_node = [&](json node) { nodes.push_back(std::move(node)); return uint32_t(nodes.size() - 1); };
   // Adds the nodes of map source s, the top one to `parent`'s children;
-  // returns the node that carries the full map.
+  // map_nodes[s] carries the full map, outer_nodes[s] its TRS animation.
   std::vector<uint32_t> map_nodes(sources.size()), outer_nodes(sources.size());
   auto add_map_nodes = [&](size_t s, json leaf, std::vector<uint32_t>& parent) {
     if (!sources[s] || !tracks[s].shear) {
