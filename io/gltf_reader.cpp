@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -425,8 +426,14 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
 
   double duration = 0;
   for (const Channel& c : channels) duration = std::max(duration, c.sampler.times.back());
-  const uint32_t frames = uint32_t(std::lround(duration * options.fps)) + 1;
-  if (double(frames) * double(vertex_total) * 3 > 4e9) cx.Fail("the baked animation would exceed 4e9 coordinates");
+  // In double first: a hostile duration must not wrap the frame count.
+  const double frame_count = std::round(std::max(duration, 0.0) * options.fps) + 1;
+  if (!(frame_count * double(vertex_total) * 3 <= options.max_coordinates) || frame_count > UINT32_MAX) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%.3g", options.max_coordinates);
+    cx.Fail(std::string("the baked animation would exceed ") + limit + " coordinates");
+  }
+  const uint32_t frames = uint32_t(frame_count);
   a.vertex_count = uint32_t(vertex_total);
   a.frame_count = frames;
   a.positions.resize(size_t(frames) * vertex_total * 3);

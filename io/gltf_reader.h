@@ -18,6 +18,9 @@ namespace mpca::io {
 struct GltfOptions {
   double fps = 30.0;
   std::string clip = "0";  // a clip's name, or its index
+  // Largest baked animation (frames x vertices x 3) accepted; a file
+  // asking for more is refused before anything is sampled.
+  double max_coordinates = 4e9;
 };
 
 Animation ReadGltf(const std::string& path, const GltfOptions& options);

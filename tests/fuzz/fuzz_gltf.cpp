@@ -10,6 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = mpca::fuzz::ScratchFile(binary ? "in.glb" : "in.gltf", data, size);
   mpca::io::GltfOptions options;
   options.fps = 10;  // few samples: the evaluation per sample is what is fuzzed
+  options.max_coordinates = 3e7;  // within the fuzzer's memory limit
   mpca::fuzz::ReadOrRefuse([&] { return mpca::io::ReadGltf(path, options); });
   return 0;
 }
