@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/file_util.h"
 #include "io/gltf_reader.h"
 #include "tests/test_support.h"
 
@@ -163,4 +164,18 @@ TEST(Gltf, PointAndLinePrimitivesAreSkippedOrRefused) {
   j["meshes"][0]["primitives"][0]["mode"] = 9;
   Save(path, j);
   EXPECT_FALSE(Message(path).empty());
+}
+
+TEST(Gltf, AHugeDurationIsRefusedBeforeSampling) {
+  const std::string dir = test::TempDir("gltf-long");
+  const std::string path = WriteAnimatedTriangle(dir);
+  // Keyframe times 0 and 1e30 s (the accessor's max must say so too).
+  std::vector<uint8_t> bin = io::ReadFileBytes(dir + "/t.bin");
+  const float late = 1e30f;
+  std::memcpy(bin.data() + 40, &late, 4);
+  io::WriteFileAtomically(dir + "/t.bin", bin);
+  json j = Load(path);
+  j["accessors"][1]["max"] = {late};
+  Save(path, j);
+  EXPECT_NE(Message(path).find("would exceed"), std::string::npos) << Message(path);
 }
