@@ -25,6 +25,7 @@
 
 #include "codec/animation.h"
 #include "codec/dec_model.h"
+#include "codec/metrics.h"
 #include "codec/version.h"
 #include "io/file_util.h"
 #include "tools/glb_builder.h"
@@ -242,15 +243,13 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
   GltfExportReport report;
 
   // Decoded frames: the reference every glTF value is checked against.
-  std::vector<float> decoded(size_t(n) * 3 * frames);
-  for (uint32_t f = 0; f < frames; ++f) dec::ReconstructFrame(m, f, decoded.data() + size_t(f) * 3 * n, 3);
-  double diagonal = 0;
-  {
-    Vector3d lo = Vector3d::Constant(1e300), hi = -lo;
-    for (size_t i = 0; i < decoded.size(); ++i) lo[i % 3] = std::min<double>(lo[i % 3], decoded[i]),
-                                                 hi[i % 3] = std::max<double>(hi[i % 3], decoded[i]);
-    diagonal = std::max((hi - lo).norm(), 1e-30);
-  }
+  Animation reference;
+  reference.vertex_count = n;
+  reference.frame_count = frames;
+  reference.positions.resize(size_t(n) * 3 * frames);
+  for (uint32_t f = 0; f < frames; ++f) dec::ReconstructFrame(m, f, reference.Frame(f), 3);
+  const std::vector<float>& decoded = reference.positions;
+  const double diagonal = std::max(BoundingDiagonal(reference), 1e-30);
 
   // Map sources: 0 is the global map (or none); then each part's own.
   std::vector<const float*> sources;
