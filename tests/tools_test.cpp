@@ -7,10 +7,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "codec/encoder.h"
 #include "io/file_util.h"
 #include "io/pc2.h"
 #include "io/obj.h"
 #include "tests/test_support.h"
+#include "tools/file_report.h"
 
 namespace fs = std::filesystem;
 using namespace mpca;
@@ -97,6 +99,22 @@ TEST(Tools, DecodeToGlbReportsItsErrorAndRefusesMisuse) {
   ToolRun quantize = Tool("mpca-dec " + dir + "/c.mpca -o " + dir + "/d.pc2 --quantize");
   EXPECT_NE(quantize.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir + "/d.pc2"));
+}
+
+TEST(Tools, InfoPrintsNoControlBytesFromTheFile) {
+  EncodeOptions o;
+  o.method = Method::kPca;
+  o.source_name = "clip\x1b]0;owned\x07\x1b[2J\xff.pc2";  // terminal escapes, not UTF-8
+  const std::vector<uint8_t> bytes = Encode(test::SmallCreature(), o).bytes;
+  const std::string text = tools::FormatDescription(tools::DescribeFile(bytes, "x.mpca"));
+  EXPECT_NE(text.find("clip?]0;owned??[2J"), std::string::npos) << text;
+  for (char c : text) EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << int(c);
+  const std::string dir = test::TempDir("info-escape");
+  io::WriteFileAtomically(dir + "/x.mpca", bytes);
+  ToolRun json = Tool("mpca-info " + dir + "/x.mpca --json");
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json parsed = nlohmann::json::parse(json.out);  // valid JSON despite the \xff
+  EXPECT_TRUE(parsed["metadata"].contains("source"));
 }
 
 TEST(Tools, BadInputGivesOneLineAndNoOutput) {

@@ -113,6 +113,17 @@ nlohmann::json DescribeFile(const std::vector<uint8_t>& bytes, const std::string
   return j;
 }
 
+namespace {
+// Metadata comes from the file: control bytes (terminal escapes among them)
+// print as '?', so that a hostile file cannot drive the user's terminal.
+std::string Printable(const std::string& text) {
+  std::string out = text;
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return out;
+}
+}  // namespace
+
 std::string FormatDescription(const nlohmann::json& j) {
   std::string text;
   char line[1024];
@@ -146,7 +157,7 @@ std::string FormatDescription(const nlohmann::json& j) {
   }
   for (auto& [k, v] : j["metadata"].items())
     if (k != "part_kg_percent")
-      add(std::snprintf(line, sizeof line, "  %s: %s\n", k.c_str(), v.get<std::string>().c_str()));
+      add(std::snprintf(line, sizeof line, "  %s: %s\n", Printable(k).c_str(), Printable(v.get<std::string>()).c_str()));
   return text;
 }
 
