@@ -81,4 +81,14 @@ Animation GenerateCreature(const CreatureOptions& o) {
   return a;
 }
 
+std::vector<uint32_t> GridTriangles(uint32_t side) {
+  std::vector<uint32_t> triangles;
+  for (uint32_t y = 0; y + 1 < side; ++y)
+    for (uint32_t x = 0; x + 1 < side; ++x) {
+      const uint32_t v = y * side + x;
+      triangles.insert(triangles.end(), {v, v + 1, v + side, v + 1, v + side + 1, v + side});
+    }
+  return triangles;
+}
+
 }  // namespace mpca::corpus

@@ -2,6 +2,7 @@
 // enough to generate inside a test. Nothing here reads ../shared/corpus.
 #pragma once
 #include <cstdint>
+#include <vector>
 
 #include "codec/animation.h"
 
@@ -22,5 +23,9 @@ Animation GenerateCreature(const CreatureOptions& options);
 
 // The size `mpca-enc --demo` encodes: 819 vertices, 120 frames.
 inline CreatureOptions DemoCreature() { return {48, 16, 120, 30.0}; }
+
+// Two counter-clockwise triangles per cell of a side x side vertex grid
+// (vertex y * side + x): the smallest mesh with a surface.
+std::vector<uint32_t> GridTriangles(uint32_t side);
 
 }  // namespace mpca::corpus

@@ -10,6 +10,7 @@
 #include "codec/enc_topology.h"
 #include "codec/encoder.h"
 #include "codec/metrics.h"
+#include "corpus/generator.h"
 #include "io/file_util.h"
 #include "io/input.h"
 #include "io/obj.h"
@@ -26,11 +27,7 @@ Animation Grid(uint32_t w = 6, uint32_t frames = 8) {
   Animation a;
   a.vertex_count = w * w;
   a.frame_count = frames;
-  for (uint32_t y = 0; y + 1 < w; ++y)
-    for (uint32_t x = 0; x + 1 < w; ++x) {
-      const uint32_t v = y * w + x;
-      a.triangles.insert(a.triangles.end(), {v, v + 1, v + w, v + 1, v + w + 1, v + w});
-    }
+  a.triangles = corpus::GridTriangles(w);
   for (uint32_t f = 0; f < frames; ++f)
     for (uint32_t v = 0; v < a.vertex_count; ++v) {
       const float x = float(v % w), y = float(v / w);

@@ -10,6 +10,7 @@
 #include "codec/decode_animation.h"
 #include "codec/enc_topology.h"
 #include "codec/encoder.h"
+#include "corpus/generator.h"
 
 namespace {
 
@@ -18,11 +19,7 @@ mpca::Animation Build(const uint8_t* data, size_t size) {
   const uint32_t side = 2 + data[0] % 6, frames = 1 + data[1] % 12;
   a.vertex_count = side * side;
   a.frame_count = frames;
-  for (uint32_t y = 0; y + 1 < side; ++y)
-    for (uint32_t x = 0; x + 1 < side; ++x) {
-      const uint32_t v = y * side + x;
-      a.triangles.insert(a.triangles.end(), {v, v + 1, v + side, v + 1, v + side + 1, v + side});
-    }
+  a.triangles = mpca::corpus::GridTriangles(side);
   // Scale from 1e-6 to 1e6: relative precision must not depend on units.
   const float scale = float(std::pow(10.0, int(data[2] % 13) - 6));
   size_t at = 4;
