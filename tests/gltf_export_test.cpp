@@ -132,4 +132,12 @@ TEST(GltfExport, BlendedVerticesAcrossJointsStayExact) {
   EXPECT_GT(r.correction_targets, 0u);
   EXPECT_LT(r.keyframe_error, 2e-5);
   EXPECT_LT(PlayedError(file, glb), 1e-4);
+
+  // Capped, the export keeps fewer corrections and reports what is left.
+  tools::GltfExportOptions capped;
+  capped.max_correction_targets = 2;
+  const tools::GltfExportReport c = tools::ExportGltf(file, glb, capped);
+  EXPECT_EQ(c.correction_targets, 2u);
+  EXPECT_GT(c.keyframe_error, r.keyframe_error);
+  EXPECT_NEAR(PlayedError(file, glb), c.keyframe_error, 0.05 * c.keyframe_error + 1e-6);
 }

@@ -344,7 +344,9 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
     Eigen::MatrixXd approx = Eigen::MatrixXd::Zero(rows, frames);
     const Eigen::Index rank_max = svd.singularValues().size();
     for (Eigen::Index k = 0; k < rank_max; ++k) {
-      if ((residual - approx).cwiseAbs().maxCoeff() <= kCorrectionTolerance * diagonal) break;
+      if ((residual - approx).cwiseAbs().maxCoeff() <= kCorrectionTolerance * diagonal ||
+          report.correction_targets >= options.max_correction_targets)
+        break;
       const double sigma = svd.singularValues()[k];
       approx += sigma * svd.matrixU().col(k) * svd.matrixV().col(k).transpose();
       Target t;

@@ -11,6 +11,9 @@ namespace mpca::tools {
 
 struct GltfExportOptions {
   bool quantize = false;  // KHR_mesh_quantization: targets as normalized int16
+  // At most this many correction targets for vertices blended across
+  // joints; past it the remaining error is reported, not removed.
+  uint32_t max_correction_targets = 256;
 };
 
 struct GltfExportReport {

@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames_text, "decode only frames A:B (A inclusive, B exclusive; either may be omitted)");
   app.add_flag("-f,--force", force, "overwrite existing output files");
   app.add_flag("--quantize", quantize, ".glb: morph targets as normalized 16-bit integers (KHR_mesh_quantization)");
+  uint32_t max_corrections = tools::GltfExportOptions().max_correction_targets;
+  app.add_option("--max-corrections", max_corrections,
+                 ".glb: at most N morph targets correcting vertices blended across joints (the rest of the error is reported)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   return tools::RunTool("mpca-dec", [&] {
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
       tools::CheckOutputPath(output, input, force);
       tools::GltfExportOptions options;
       options.quantize = quantize;
+      options.max_correction_targets = max_corrections;
       const tools::GltfExportReport r = tools::ExportGltf(bytes, output, options);
       std::printf("%s: %u morph targets (%u correcting blended joints), %s, %zu bytes\n", output.c_str(),
                   r.morph_targets, r.correction_targets,
