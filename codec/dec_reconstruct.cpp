@@ -14,15 +14,11 @@ namespace {
 // basis is added, and the scratch lives on the stack (no allocation).
 constexpr uint32_t kBlock = 256;
 
-struct FrameRef {
-  uint32_t frame;
-  const float* map;  // 3x4 row-major, or nullptr
-};
-
-// Positions of part vertices [begin, begin + count) at `ref` into block.
-void PartBlock(const Part& part, FrameRef ref, uint32_t begin, uint32_t count, float* block) {
+// Mean plus weighted bases of part vertices [begin, begin + count) at
+// `frame`, in aligned space, into block.
+void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count, float* block) {
   const uint32_t n = part.vertex_count, k = part.component_count;
-  const float* c = part.coefficients + uint64_t(ref.frame) * k;
+  const float* c = part.coefficients + uint64_t(frame) * k;
   const uint32_t len = 3 * count;
   std::memcpy(block, part.mean + 3 * uint64_t(begin), len * sizeof(float));
   for (uint32_t j = 0; j < k; ++j) {
@@ -30,14 +26,6 @@ void PartBlock(const Part& part, FrameRef ref, uint32_t begin, uint32_t count, f
     const float* e = part.bases + uint64_t(j) * 3 * n + 3 * uint64_t(begin);
     for (uint32_t i = 0; i < len; ++i) block[i] += w * e[i];
   }
-  if (const float* m = ref.map)
-    for (uint32_t i = 0; i < count; ++i) {
-      float* p = block + 3 * i;
-      const float x = p[0], y = p[1], z = p[2];
-      p[0] = m[0] * x + m[1] * y + m[2] * z + m[3];
-      p[1] = m[4] * x + m[5] * y + m[6] * z + m[7];
-      p[2] = m[8] * x + m[9] * y + m[10] * z + m[11];
-    }
 }
 
 const float* MapOf(const Model& m, const Part& part, uint32_t frame) {
@@ -45,29 +33,42 @@ const float* MapOf(const Model& m, const Part& part, uint32_t frame) {
   return m.aligned ? m.alignment + uint64_t(frame) * 12 : nullptr;
 }
 
+// Frame space from aligned space: the 3x4 map, or none.
+inline void Apply(const float* map, const float* q, float* x) {
+  if (!map) { x[0] = q[0]; x[1] = q[1]; x[2] = q[2]; return; }
+  x[0] = map[0] * q[0] + map[1] * q[1] + map[2] * q[2] + map[3];
+  x[1] = map[4] * q[0] + map[5] * q[1] + map[6] * q[2] + map[7];
+  x[2] = map[8] * q[0] + map[9] * q[1] + map[10] * q[2] + map[11];
+}
+
 // Reconstructs `part` at (1 - alpha) * frame0 + alpha * frame1 (frame1 is
 // not read when alpha == 0); with `blend`, adds weight * position into out
-// (which the caller zeroed), otherwise stores positions.
+// (which the caller zeroed), otherwise stores positions. The map and the
+// store share one pass over the block, as the single-frame path is the hot one.
 void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t frame1,
                      float alpha, bool blend, float* out, size_t stride) {
   float block[3 * kBlock], second[3 * kBlock];
-  const FrameRef a{frame0, MapOf(m, part, frame0)}, b{frame1, MapOf(m, part, frame1)};
+  const float* map0 = MapOf(m, part, frame0);
+  const float* map1 = MapOf(m, part, frame1);
   for (uint32_t begin = 0; begin < part.vertex_count; begin += kBlock) {
     const uint32_t count = part.vertex_count - begin < kBlock ? part.vertex_count - begin : kBlock;
-    PartBlock(part, a, begin, count, block);
-    if (alpha != 0.0f) {
-      PartBlock(part, b, begin, count, second);
-      for (uint32_t i = 0; i < 3 * count; ++i) block[i] += alpha * (second[i] - block[i]);
-    }
+    PartBlock(part, frame0, begin, count, block);
+    if (alpha != 0.0f) PartBlock(part, frame1, begin, count, second);
     for (uint32_t i = 0; i < count; ++i) {
-      const float* q = block + 3 * i;
+      float x[3];
+      Apply(map0, block + 3 * i, x);
+      if (alpha != 0.0f) {
+        float y[3];
+        Apply(map1, second + 3 * i, y);
+        for (int c = 0; c < 3; ++c) x[c] += alpha * (y[c] - x[c]);
+      }
       const uint32_t v = part.vertices ? part.vertices[begin + i] : begin + i;
       float* p = out + uint64_t(v) * stride;
       if (blend) {
         const float w = part.weights ? part.weights[begin + i] : 1.0f;
-        p[0] += w * q[0]; p[1] += w * q[1]; p[2] += w * q[2];
+        p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
       } else {
-        p[0] = q[0]; p[1] = q[1]; p[2] = q[2];
+        p[0] = x[0]; p[1] = x[1]; p[2] = x[2];
       }
     }
   }
