@@ -180,8 +180,7 @@ mpca_status mpca_decoder_decode_time(const mpca_decoder* d, double seconds, floa
   double position = seconds * double(m.fps);
   if (position < -kSlack || position > last + kSlack) return MPCA_ERROR_OUT_OF_RANGE;
   position = position < 0 ? 0 : (position > last ? last : position);
-  uint32_t frame0 = uint32_t(position);
-  if (frame0 >= m.frame_count - 1) frame0 = m.frame_count - 1;
+  const uint32_t frame0 = uint32_t(position);  // <= last after the clamp
   const float alpha = float(position - frame0);
   const uint32_t frame1 = alpha > 0 ? frame0 + 1 : frame0;
   mpca::dec::ReconstructBetween(m, frame0, frame1, alpha, positions, stride_bytes / 4);

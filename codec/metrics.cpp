@@ -22,6 +22,19 @@ double SpatialSpread(const Animation& a) {
   }
   return total;
 }
+
+// Sum of squared distances to the whole sequence's centroid.
+double SequenceSpread(const Animation& a) {
+  double all[3] = {0, 0, 0}, total = 0;
+  for (size_t i = 0; i < a.positions.size(); ++i) all[i % 3] += a.positions[i];
+  const double points = double(a.vertex_count) * a.frame_count;
+  for (double& v : all) v = points > 0 ? v / points : 0;
+  for (size_t i = 0; i < a.positions.size(); ++i) {
+    const double d = a.positions[i] - all[i % 3];
+    total += d * d;
+  }
+  return total;
+}
 }  // namespace
 
 // ||A - E(A)||^2 with E(A) each frame's centroid. Where that is zero (one
@@ -29,18 +42,9 @@ double SpatialSpread(const Animation& a) {
 // whole sequence's centroid stands in, so the error stays relative to the
 // motion; it is zero only for a single point that never moves.
 double KgDenominator(const Animation& a) {
-  double temporal = 0, all[3] = {0, 0, 0};
-  for (size_t i = 0; i < a.positions.size(); ++i) all[i % 3] += a.positions[i];
-  const double points = double(a.vertex_count) * a.frame_count;
-  for (double& v : all) v = points > 0 ? v / points : 0;
-  for (size_t i = 0; i < a.positions.size(); ++i) {
-    const double d = a.positions[i] - all[i % 3];
-    temporal += d * d;
-  }
   const double spatial = SpatialSpread(a);
-  return spatial > 0 ? spatial : temporal;
+  return spatial > 0 ? spatial : SequenceSpread(a);
 }
-
 
 double BoundingDiagonal(const Animation& a) {
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};

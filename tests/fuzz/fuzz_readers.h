@@ -2,8 +2,10 @@
 // take paths, as the tools do. A private directory per process keeps
 // parallel fuzzing jobs apart.
 #pragma once
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <unistd.h>
 
@@ -13,10 +15,10 @@ namespace mpca::fuzz {
 
 inline std::string ScratchFile(const char* name, const uint8_t* data, size_t size) {
   static const std::string dir = [] {
-    std::string d = "/tmp/mpca-fuzz-" + std::to_string(getpid());
-    std::string cmd = "mkdir -p " + d;
-    if (std::system(cmd.c_str()) != 0) std::abort();
-    return d;
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("mpca-fuzz-" + std::to_string(getpid()));
+    std::filesystem::create_directories(d);
+    return d.string();
   }();
   const std::string path = dir + "/" + name;
   FILE* f = std::fopen(path.c_str(), "wb");
