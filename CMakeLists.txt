@@ -117,6 +117,7 @@ add_library(mpca_io STATIC
   io/tinygltf_impl.cpp
   io/input.cpp
   corpus/generator.cpp
+  corpus/families.cpp
 )
 set_source_files_properties(io/gltf_reader.cpp io/tinygltf_impl.cpp
   PROPERTIES COMPILE_DEFINITIONS "tinygltf=mpca_tinygltf")

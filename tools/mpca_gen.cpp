@@ -1,7 +1,8 @@
-// mpca-gen: write the project's generated test animation as PC2 + OBJ.
+// mpca-gen: write one of the project's generated test animations as PC2 + OBJ.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 
+#include "corpus/families.h"
 #include "corpus/generator.h"
 #include "io/obj.h"
 #include "io/pc2.h"
@@ -9,21 +10,30 @@
 
 int main(int argc, char** argv) {
   using namespace mpca;
-  CLI::App app{"mpca-gen: write the generated 'creature' test animation as OUT.pc2 and OUT.obj."};
-  std::string output;
+  CLI::App app{"mpca-gen: write a generated test animation as OUT.pc2 and OUT.obj."};
+  std::string output, kind = "creature";
   corpus::CreatureOptions o;
+  uint32_t resolution = 24;
   bool force = false;
+  std::string kinds = "creature";
+  for (corpus::Family f : corpus::AllFamilies()) kinds += ", " + corpus::FamilyName(f);
   app.add_option("-o,--output", output, "output .pc2 (the topology goes to the .obj beside it)")->required();
-  app.add_option("--rings", o.rings, "body rings (default 24)")->check(CLI::Range(2, 100000));
-  app.add_option("--sides", o.sides, "vertices per ring (default 12)")->check(CLI::Range(3, 100000));
+  app.add_option("--kind", kind, "what to generate: " + kinds + " (default creature)");
+  app.add_option("--resolution", resolution, "other kinds: grid side or sphere rings (default 24)")
+      ->check(CLI::Range(4, 4096));
+  app.add_option("--rings", o.rings, "creature: body rings (default 24)")->check(CLI::Range(2, 100000));
+  app.add_option("--sides", o.sides, "creature: vertices per ring (default 12)")->check(CLI::Range(3, 100000));
   app.add_option("--frames", o.frames, "frames (default 60)")->check(CLI::Range(1, 1000000));
   app.add_flag("-f,--force", force, "overwrite existing files");
   CLI11_PARSE(app, argc, argv);
   return tools::RunTool("mpca-gen", [&] {
     const std::string obj = std::filesystem::path(output).replace_extension(".obj").string();
+    if (kind != "creature") corpus::FamilyFromName(kind);  // an unknown kind fails before any file is touched
     tools::CheckOutputPath(output, "", force);
     tools::CheckOutputPath(obj, "", force);
-    Animation a = corpus::GenerateCreature(o);
+    Animation a = kind == "creature"
+                      ? corpus::GenerateCreature(o)
+                      : corpus::GenerateFamily(corpus::FamilyFromName(kind), {resolution, o.frames, o.fps});
     io::WritePc2(output, a);
     io::WriteObjFrame(obj, a, 0);
     return 0;
