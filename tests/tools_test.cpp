@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "codec/encoder.h"
 #include "io/file_util.h"
@@ -247,4 +248,69 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   EXPECT_EQ(lines(), rows);
   ASSERT_EQ(Tool(cmd + " 0.2").exit_code, 0);
   EXPECT_EQ(lines().size(), rows.size() + 2);
+  // Every mpca row says whether its target was met, checked here against
+  // the row's own measured error; baselines have no target.
+  for (size_t i = 1; i < lines().size(); ++i) {
+    std::vector<std::string> f;
+    std::stringstream row(lines()[i]);
+    for (std::string x; std::getline(row, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 12u) << lines()[i];
+    if (f[1] == "pca" || f[1] == "motion")
+      EXPECT_EQ(f[10], std::stod(f[6]) <= std::stod(f[2]) ? "1" : "0") << lines()[i];
+    else
+      EXPECT_EQ(f[10], "-") << lines()[i];
+    EXPECT_EQ(f[11].rfind("mpca ", 0), 0u) << lines()[i];
+  }
+  // Rows of another encoder version are not mixed with new ones, nor
+  // silently dropped: the run refuses and the old table is kept.
+  std::vector<std::string> old = lines();
+  std::string forged = old[0] + "\n";
+  std::string first_row = old[1];
+  forged += first_row.substr(0, first_row.rfind(',')) + ",mpca 0.0.1\n";
+  io::WriteFileAtomically(dir + "/rd/rd.csv", std::vector<uint8_t>(forged.begin(), forged.end()));
+  ToolRun mixed = Tool(cmd);
+  EXPECT_NE(mixed.exit_code, 0);
+  EXPECT_NE(mixed.err.find("move it away"), std::string::npos) << mixed.err;
+  EXPECT_EQ(lines().size(), 2u);
+}
+
+// A target the encoder cannot meet (one basis forced, a tight target) is a
+// failure with one line and no file, even with -q; --best-effort writes the
+// file and warns. A silently missed target is the worst outcome.
+TEST(Tools, MissedTargetFailsUnlessBestEffort) {
+  const std::string dir = Sample("miss");
+  const std::string args = "mpca-enc " + dir + "/c.pc2 -o " + dir + "/m.mpca --bases 1 --target-error 0.01";
+  ToolRun miss = Tool(args + " -q");
+  EXPECT_NE(miss.exit_code, 0);
+  EXPECT_EQ(Lines(miss.err), 1u) << miss.err;
+  EXPECT_NE(miss.err.find("target"), std::string::npos) << miss.err;
+  EXPECT_FALSE(fs::exists(dir + "/m.mpca"));
+  ToolRun effort = Tool(args + " -q --best-effort");
+  EXPECT_EQ(effort.exit_code, 0) << effort.err;
+  EXPECT_NE(effort.err.find("warning"), std::string::npos) << effort.err;
+  EXPECT_TRUE(fs::exists(dir + "/m.mpca"));
+}
+
+// --align chooses the maps; none and affine give files whose header says so.
+TEST(Tools, AlignOptionIsHonoured) {
+  const std::string dir = Sample("align");
+  for (const std::string mode : {"none", "affine", "similarity", "auto"}) {
+    ToolRun r = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/" + mode + ".mpca --method pca --json --align " + mode);
+    ASSERT_EQ(r.exit_code, 0) << mode << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["target_met"].get<bool>()) << mode;
+    if (mode == "none") EXPECT_FALSE(j["aligned"].get<bool>());
+    if (mode == "affine" || mode == "similarity") EXPECT_TRUE(j["aligned"].get<bool>()) << mode;
+    ToolRun info = Tool("mpca-info " + dir + "/" + mode + ".mpca --json");
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const auto i = nlohmann::json::parse(info.out);
+    // A similarity for the whole mesh is one part with its own maps (2.0).
+    EXPECT_EQ(i.dump().find("\"PALN\"") != std::string::npos, mode == "similarity") << i.dump();
+  }
+  ToolRun bad = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/x.mpca --align sideways");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir + "/x.mpca"));
+  ToolRun contradiction = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/x.mpca --no-align --align affine");
+  EXPECT_NE(contradiction.exit_code, 0);
+  EXPECT_EQ(Lines(contradiction.err), 1u) << contradiction.err;
 }

@@ -15,6 +15,7 @@
 #include "codec/baselines/baselines.h"
 #include "codec/decode_animation.h"
 #include "codec/encoder.h"
+#include "codec/version.h"
 #include "format/container_reader.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"
@@ -33,17 +34,23 @@ struct Row {
   std::string input, method, target;
   size_t bytes = 0;
   double bpvf = 0, bpvf_geometry = 0, kg = 0, max_ratio = 0, encode_s = 0, decode_ms_per_frame = 0;
+  std::string target_met = "-";  // 1 or 0 for mpca's methods, "-" for baselines (no target)
+  std::string encoder = std::string("mpca ") + kVersionString;
 };
+
+// A miss is kept in the table (it happened) but never plotted or
+// interpolated as if it were a point at its target.
+bool Usable(const Row& r) { return r.target_met != "0"; }
 
 const char* kHeader =
     "input,method,target,bytes,bpvf,bpvf_without_connectivity,kg_percent,max_error_bbox_ratio,encode_seconds,"
-    "decode_ms_per_frame";
+    "decode_ms_per_frame,target_met,encoder";
 
 std::string Format(const Row& r) {
   char line[512];
-  std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", r.input.c_str(), r.method.c_str(),
-                r.target.c_str(), r.bytes, r.bpvf, r.bpvf_geometry, r.kg, r.max_ratio, r.encode_s,
-                r.decode_ms_per_frame);
+  std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%s", r.input.c_str(),
+                r.method.c_str(), r.target.c_str(), r.bytes, r.bpvf, r.bpvf_geometry, r.kg, r.max_ratio, r.encode_s,
+                r.decode_ms_per_frame, r.target_met.c_str(), r.encoder.c_str());
   return line;
 }
 
@@ -51,14 +58,17 @@ std::vector<Row> ReadRows(const std::string& path) {
   std::vector<Row> rows;
   std::ifstream in(path);
   std::string line;
-  if (!std::getline(in, line) || line != kHeader) return rows;  // absent, or another layout: start over
+  if (!std::getline(in, line)) return rows;  // absent or empty: start
+  // Rows of another layout or another encoder version do not mix with new
+  // ones: the user moves the old table away rather than losing it.
+  if (line != kHeader) throw Error(path + ": written by another mpca-rd (its columns differ); move it away to start over");
   while (std::getline(in, line)) {
     std::stringstream s(line);
     Row r;
     std::string field;
     std::vector<std::string> f;
     while (std::getline(s, field, ',')) f.push_back(field);
-    if (f.size() != 10) continue;
+    if (f.size() != 12) continue;
     r.input = f[0];
     r.method = f[1];
     r.target = f[2];
@@ -69,6 +79,10 @@ std::vector<Row> ReadRows(const std::string& path) {
     r.max_ratio = std::stod(f[7]);
     r.encode_s = std::stod(f[8]);
     r.decode_ms_per_frame = std::stod(f[9]);
+    r.target_met = f[10];
+    r.encoder = f[11];
+    if (r.encoder != Row().encoder)
+      throw Error(path + ": has rows of " + r.encoder + ", this is " + Row().encoder + "; move it away to start over");
     rows.push_back(r);
   }
   return rows;
@@ -121,7 +135,7 @@ Row Measure(const std::string& input, const std::string& method, const std::stri
 double BpvfAt(const std::vector<Row>& rows, const std::string& input, const std::string& method, double kg) {
   std::vector<std::pair<double, double>> points;
   for (const Row& r : rows)
-    if (r.input == input && r.method == method && r.kg > 0) points.push_back({std::log(r.kg), r.bpvf});
+    if (r.input == input && r.method == method && r.kg > 0 && Usable(r)) points.push_back({std::log(r.kg), r.bpvf});
   std::sort(points.begin(), points.end());
   const double x = std::log(kg);
   for (size_t i = 0; i + 1 < points.size(); ++i)
@@ -209,7 +223,7 @@ void DrawPlot(const std::vector<Row>& rows, const std::vector<std::string>& inpu
     for (size_t mi = 0; mi < methods.size(); ++mi) {
       std::vector<std::pair<double, double>> pts;
       for (const Row& r : rows)
-        if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0 && r.bpvf > 0)
+        if (r.input == inputs[p] && r.method == methods[mi] && r.kg > 0 && r.bpvf > 0 && Usable(r))
           pts.push_back({std::log10(r.bpvf), std::log10(r.kg)});
       std::sort(pts.begin(), pts.end());
       for (auto& pt : pts) pt = {X(pt.first), Y(pt.second)};
@@ -233,7 +247,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string output;
   std::vector<double> targets = {2, 1, 0.5, 0.2, 0.1, 0.05};
-  std::vector<std::string> methods = {"pca", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe", "draco-per-frame"};
+  std::vector<std::string> methods = {"pca", "pca-affine", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe", "draco-per-frame"};
   double fps = 30;
   std::string clip = "0";
   bool quiet = false;
@@ -241,7 +255,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "output directory")->required();
   app.add_option("--targets", targets, "KG targets in percent for mpca's methods (default 2 1 0.5 0.2 0.1 0.05)");
   app.add_option("--methods", methods,
-                 "pca, motion (two passes), motion3 (three passes), and the baselines float32-zstd, gltf-quantized16, "
+                 "pca (best single pass, alignment by rate), pca-affine (always aligned, as v0.3.0), motion (two passes), "
+                 "motion3 (three passes), and the baselines float32-zstd, gltf-quantized16, "
                  "iframe-pframe, draco-per-frame");
   app.add_option("--fps", fps, "glTF sampling rate (default 30)");
   app.add_option("--clip", clip, "glTF clip (default 0)");
@@ -249,7 +264,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   return tools::RunTool("mpca-rd", [&] {
-    const std::set<std::string> known = {"pca", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe",
+    const std::set<std::string> known = {"pca", "pca-affine", "motion", "motion3", "float32-zstd", "gltf-quantized16", "iframe-pframe",
                                          "draco-per-frame"};
     for (const auto& m : methods)
       if (!known.count(m)) throw Error("unknown method " + m + " (see --help)");
@@ -299,13 +314,20 @@ int main(int argc, char** argv) {
           }
           EncodeOptions o;
           o.target_error = std::stod(point);
-          o.method = method == "pca" ? Method::kPca : Method::kMotion;
+          const bool single = method == "pca" || method == "pca-affine";
+          o.method = single ? Method::kPca : Method::kMotion;
           o.passes = method == "motion" ? 2 : 3;
-          EncodeResult r = method == "pca" ? EncodePca(a, o) : EncodeMotion(a, o);
+          // pca is the best single-pass file (alignment by rate, as the
+          // default); pca-affine is v0.3.0's always-aligned single pass.
+          if (method == "pca-affine") o.align = Alignment::kAffine;
+          EncodeResult r = single ? EncodePca(a, o) : EncodeMotion(a, o);
           const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           Animation d = DecodeAnimation(r.bytes, name);
-          save(Measure(name, method, point, a, r.bytes.size(), TopologyBytes(r.bytes), d.positions.data(), seconds,
-                       DecodeMsPerFrame(r.bytes)));
+          Row row = Measure(name, method, point, a, r.bytes.size(), TopologyBytes(r.bytes), d.positions.data(), seconds,
+                            DecodeMsPerFrame(r.bytes));
+          row.target_met = row.kg <= o.target_error ? "1" : "0";
+          if (row.target_met == "0") progress(name + ": " + method + " " + point + " missed its target (kept as a miss)");
+          save(row);
         }
       }
     }
