@@ -17,6 +17,14 @@ struct MotionOptions {
   double analysis_energy = 0.99;       // L: eigenvectors explaining this share of motion energy
   int max_analysis_bases = 24;
   double grow_threshold = 0.8;         // a vertex joins a part above this similarity
+  // > 0: the grow threshold is instead this quantile of the analysed
+  // subset's own edge similarities, so that it adapts to the mesh (a
+  // connected character whose similarities all exceed 0.8 still splits).
+  double grow_quantile = 0;
+  // Codec only: try several settings (these thresholds, and quantile ones)
+  // and keep the decomposition with the least estimated rate. Cleared when
+  // a user sets a threshold by hand.
+  bool adaptive = true;
   double merge_threshold = 0.5;        // fragments join the most similar neighbour above this
   double min_part_fraction = 0.05;    // parts under this share of the vertices are fragments (codec; mpca-seg uses 0.02)
   double split_fraction = 0.3;         // third pass: parts over this share are decomposed again

@@ -4,7 +4,11 @@
 // jointly for the least rate at the target error.
 #include <Eigen/Dense>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <string>
+#include <thread>
 
 #include "codec/decode_animation.h"
 #include "codec/enc_allocation.h"
@@ -24,6 +28,7 @@ using namespace enc;
 
 constexpr double kAim = 0.95;
 constexpr int kMaxAttempts = 8;
+constexpr int kConvergenceAttempts = 12;  // finer-only rounds after kMaxAttempts
 constexpr int kMaxPartComponents = 96;
 
 struct PartData {
@@ -99,6 +104,92 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
   return c;
 }
 
+// Parts of one decomposition with their PCAs under one global alignment
+// (none or affine), and the allocation that ranks it.
+struct Layout {
+  Segmentation seg;
+  std::string description;  // how the decomposition was made, for the file's metadata
+  bool aligned = false;  // global affine maps
+  Prepared global;
+  std::vector<PartData> parts;
+  std::vector<PartCandidate> candidates;
+  Allocation alloc;
+  double bits = INFINITY;  // estimated: allocation, global maps, part table
+};
+
+// Bits of the part table, estimated: an id and a weight per membership,
+// the ids of each part ascending (about two bits once delta-coded), a
+// shared vertex's id and weight about sixteen.
+double PartTableBits(const std::vector<PartData>& parts, uint32_t n) {
+  double memberships = 0;
+  for (const PartData& d : parts) memberships += double(d.membership.vertices.size());
+  return 2.0 * n + 16.0 * std::max(0.0, memberships - n) + 72.0 * double(parts.size());
+}
+
+Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg, bool aligned, const EncodeOptions& o,
+                   double budget) {
+  Layout l;
+  l.seg = std::move(seg);
+  l.aligned = aligned;
+  l.global = Prepare(a, aligned, budget, /*remove_mean=*/false);
+  std::vector<PartMembership> memberships = BuildMemberships(graph, l.seg.part_of_group, l.seg.part_count, o.overlap);
+  l.parts.resize(l.seg.part_count);
+  l.candidates.resize(l.seg.part_count);
+  const bool own_similarity = o.align == Alignment::kSimilarity;
+  for (uint32_t p = 0; p < l.seg.part_count; ++p) {
+    l.parts[p].membership = std::move(memberships[p]);
+    l.candidates[p] = BuildPart(a, l.global, own_similarity, own_similarity, budget, 0, &l.parts[p]);
+  }
+  l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
+  l.bits = l.alloc.bits + (aligned ? EstimateBits(l.global.alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
+  return l;
+}
+
+// The decompositions tried: the thresholds as given, and (when adaptive)
+// grow thresholds at quantiles of each subset's own similarities with a
+// smaller fragment size, which split connected meshes whose similarities
+// all exceed a fixed threshold (spec/decomposition.md, "Choices by rate").
+std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
+  std::vector<MotionOptions> settings = {given};
+  if (!given.adaptive) return settings;
+  for (double q : {0.3, 0.5}) {
+    MotionOptions s = given;
+    s.grow_quantile = q;
+    s.min_part_fraction = std::min(given.min_part_fraction, 0.02);
+    settings.push_back(s);
+  }
+  return settings;
+}
+
+// Runs f(i) for i in [0, count) on up to `threads` threads; results must
+// not depend on the order (each i writes only its own slot).
+template <class F>
+void ParallelFor(size_t count, int threads, F f) {
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  const size_t workers = std::min(count, size_t(threads));
+  if (workers <= 1) {
+    for (size_t i = 0; i < count; ++i) f(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> errors(workers);
+  std::vector<std::thread> pool;
+  for (size_t w = 0; w < workers; ++w)
+    pool.emplace_back([&, w] {
+      try {
+        for (size_t i; (i = next++) < count;) f(i);
+      } catch (...) {
+        errors[w] = std::current_exception();
+      }
+    });
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+                          double budget);
+
 }  // namespace
 
 EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
@@ -112,46 +203,134 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
 
   say("analysing motion");
   const MeshGraph graph = BuildWeldedGraph(a);
-  const Segmentation seg = Segment(a, graph, o.motion, o.passes);
-  if (seg.part_count <= 1) {
+  const std::vector<MotionOptions> settings = SegmentationSettings(o.motion);
+  std::vector<Segmentation> segs(settings.size());
+  auto describe = [&](const MotionOptions& s) {
+    char text[160];
+    if (s.grow_quantile > 0)
+      std::snprintf(text, sizeof text, "region growing, threshold at the %g quantile of similarity, fragments under %g",
+                    s.grow_quantile, s.min_part_fraction);
+    else
+      std::snprintf(text, sizeof text, "region growing, threshold %g, fragments under %g", s.grow_threshold,
+                    s.min_part_fraction);
+    return std::string(text) + (o.passes >= 3 ? ", three passes" : ", two passes");
+  };
+  ParallelFor(settings.size(), o.threads, [&](size_t i) { segs[i] = Segment(a, graph, settings[i], o.passes); });
+  // Settings that give the same decomposition are scored once.
+  std::vector<size_t> distinct;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    bool seen = segs[i].part_count <= 1;
+    for (size_t j : distinct) seen |= segs[j].part_of_group == segs[i].part_of_group;
+    if (!seen) distinct.push_back(i);
+  }
+  if (distinct.empty()) {
     say("one part: single-pass PCA");
     return EncodePca(a, o);
   }
+  // The global alignment is chosen on the first decomposition, then every
+  // decomposition is scored under it.
+  const bool may_align = m > 1 && o.align != Alignment::kNone && o.align != Alignment::kSimilarity;
+  std::vector<bool> globals;
+  if (!may_align) globals = {false};
+  else if (o.align == Alignment::kAffine) globals = {true};
+  else globals = {false, true};
+  say("scoring " + std::to_string(distinct.size()) + " decompositions");
+  std::vector<Layout> first(globals.size());
+  ParallelFor(globals.size(), o.threads, [&](size_t i) {
+    try {
+      first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], o, budget);
+    } catch (const Error&) {
+      if (!globals[i] || globals.size() == 1) throw;  // affine maps singular once quantized: not a candidate
+    }
+  });
+  const size_t g = globals.size() == 2 && !(first[1].bits >= first[0].bits) ? 1 : 0;
+  const bool aligned = globals[g];
+  std::vector<Layout> layouts(distinct.size());
+  layouts[0] = std::move(first[g]);
+  layouts[0].description = describe(settings[distinct[0]]);
+  ParallelFor(distinct.size() - 1, o.threads,
+              [&](size_t i) {
+                layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, o, budget);
+                layouts[i + 1].description = describe(settings[distinct[i + 1]]);
+              });
+  size_t chosen = 0;
+  for (size_t i = 1; i < layouts.size(); ++i)
+    if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  // Parts cannot reach the target when their components run out (noise:
+  // every part needs more than it may have): single-pass PCA can.
+  if (!layouts[chosen].alloc.feasible) {
+    say("parts cannot reach the target: single-pass PCA");
+    return EncodePca(a, o);
+  }
+  try {
+    return EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget);
+  } catch (const Error&) {
+    // A part's maps turned singular when requantized finer: the
+    // single-pass file has no part maps to lose.
+    say("part maps singular once quantized: single-pass PCA");
+    return EncodePca(a, o);
+  }
+}
+
+EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o) {
+  Validate(a);
+  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  double denominator = KgDenominator(a);
+  if (!(denominator > 0)) denominator = 1e-12 * n * m;
+  const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
+  const MeshGraph graph = BuildWeldedGraph(a);
+  Segmentation one;
+  one.part_count = 1;
+  one.part_of_group.assign(graph.group_count(), 0);
+  EncodeOptions single = o;
+  single.align = m > 1 ? Alignment::kSimilarity : Alignment::kNone;
+  Layout layout = BuildLayout(a, graph, std::move(one), false, single, budget);
+  layout.description = "one part with its own similarity maps";
+  return EncodeLayout(a, single, graph, std::move(layout), budget);
+}
+
+namespace {
+
+EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+                          double budget) {
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  const Segmentation& seg = layout.seg;
+  const bool aligned = layout.aligned;
+  Prepared& global = layout.global;
+  std::vector<PartData>& parts = layout.parts;
+  std::vector<PartCandidate>& candidates = layout.candidates;
+  Allocation& alloc = layout.alloc;
   say("coding connectivity (" + std::to_string(a.triangle_count()) + " triangles)");
   TopologyChoice topology = EncodeTopology(a.triangles, n);
-
-  const bool aligned = o.align && m > 1;
-  // Global alignment; each part then removes its own mean.
-  Prepared global = Prepare(a, aligned, budget, /*remove_mean=*/false);
-  std::vector<PartMembership> memberships = BuildMemberships(graph, seg.part_of_group, seg.part_count, o.overlap);
   say(std::to_string(seg.part_count) + " parts: PCA per part");
-  std::vector<PartData> parts(seg.part_count);
-  std::vector<PartCandidate> candidates(seg.part_count);
-  for (uint32_t p = 0; p < seg.part_count; ++p) {
-    parts[p].membership = std::move(memberships[p]);
-    candidates[p] = BuildPart(a, global, false, false, budget, 0, &parts[p]);
-  }
   double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare);
-  say("allocating components");
-  Allocation alloc = AllocateComponents(candidates, m, pca_budget);
 
-  // A part's own alignment can make a rigid part nearly static; it is kept
-  // where its estimated rate, maps included, beats the global alignment at
-  // the error the part was given.
-  if (aligned && o.part_alignment) {
-    say("trying per-part alignment");
+  // A part's own maps can make a rigid part nearly static; they are kept
+  // where the estimated rate, maps included, beats what the part has now
+  // (the global maps, or none).
+  const bool forced_similarity = o.align == Alignment::kSimilarity;
+  if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
+    say("trying per-part maps");
     int switched = 0;
     // The global maps are paid once by the parts that use them: each such
     // part is charged its share, so the last users of the global maps see
     // their whole cost. Passes repeat while parts switch.
-    const double global_bits = EstimateBits(global.alignment);
+    const double global_bits = aligned ? EstimateBits(global.alignment) : 0;
     for (int pass = 0; pass < 4; ++pass) {
       int users = 0;
       for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
       if (users == 0) break;
-      int switched_now = 0;
-      for (uint32_t p = 0; p < seg.part_count; ++p) {
-        if (parts[p].own_alignment) continue;
+      std::vector<uint32_t> todo;
+      for (uint32_t p = 0; p < seg.part_count; ++p)
+        if (!parts[p].own_alignment) todo.push_back(p);
+      // Each part's trial is independent of the others'.
+      std::vector<PartData> trial(todo.size());
+      std::vector<PartCandidate> trial_candidate(todo.size());
+      std::vector<char> take(todo.size(), 0);
+      ParallelFor(todo.size(), o.threads, [&](size_t t) {
+        const uint32_t p = todo[t];
         const int k = alloc.k[p];
         const double np = double(parts[p].membership.vertices.size());
         const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
@@ -162,17 +341,30 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
         for (bool similarity : {false, true}) {
           PartData own;
           own.membership = parts[p].membership;
-          PartCandidate own_candidate = BuildPart(a, global, true, similarity, budget, 0, &own);
+          PartCandidate own_candidate;
+          try {
+            own_candidate = BuildPart(a, global, true, similarity, budget, 0, &own);
+          } catch (const Error&) {
+            continue;  // maps of this part are singular once quantized: it keeps what it has
+          }
           Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
           if (theirs.feasible && theirs.bits < best_bits) {
             best_bits = theirs.bits;
-            parts[p] = std::move(own);
-            candidates[p] = own_candidate;
-            candidates[p].pca = &parts[p].pca;
-            candidates[p].bases = &parts[p].bases;
-            ++switched_now;
+            trial[t] = std::move(own);
+            trial_candidate[t] = own_candidate;
+            take[t] = 1;
           }
         }
+      });
+      int switched_now = 0;
+      for (size_t t = 0; t < todo.size(); ++t) {
+        if (!take[t]) continue;
+        const uint32_t p = todo[t];
+        parts[p] = std::move(trial[t]);
+        candidates[p] = trial_candidate[t];
+        candidates[p].pca = &parts[p].pca;
+        candidates[p].bases = &parts[p].bases;
+        ++switched_now;
       }
       switched += switched_now;
       if (switched_now == 0) break;
@@ -190,8 +382,9 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     noise_step = step;
     ++requantized;
     if (aligned) global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
-    for (uint32_t p = 0; p < seg.part_count; ++p)
+    ParallelFor(seg.part_count, o.threads, [&](size_t p) {
       candidates[p] = BuildPart(a, global, parts[p].own_alignment, parts[p].similarity, budget, noise_step, &parts[p]);
+    });
   };
   requantize(alloc.delta);
   pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
@@ -218,11 +411,17 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     contents.parts[p].similarity = parts[p].similarity;
   }
   contents.metadata = EncoderMetadata(o.source_name, o.target_error);
+  contents.metadata.push_back({"decomposition", layout.description});
+  int own_maps = 0;
+  for (const PartData& d : parts) own_maps += d.own_alignment ? 1 : 0;
+  contents.metadata.push_back({"alignment", std::string(contents.aligned ? "affine" : "none") + " for the mesh, " +
+                                                std::to_string(own_maps) + " of " + std::to_string(parts.size()) +
+                                                " parts with their own maps"});
 
   EncodeResult best, last;
   StreamContents best_contents;
   double delta = alloc.delta;
-  for (int attempt = 1; attempt <= kMaxAttempts; ++attempt) {
+  for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
     uint32_t total_k = 0;
     contents.alignment = global.alignment;
@@ -240,7 +439,8 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     last.method = Method::kMotion;
     last.bytes = WriteStream(contents);
     last.components = total_k;
-    last.aligned = aligned;
+    last.aligned = contents.aligned;
+    for (const PartData& d : parts) last.aligned |= d.own_alignment;
     last.attempts = attempt;
     last.topology_bytes = topology.payload.size();
     last.topology_coder = topology.coder;
@@ -250,7 +450,16 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
       best_contents = contents;
       best.parts = ReportParts(a, decoded, parts, alloc.k);
     }
-    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (last.target_met && (last.error.kg_percent >= 0.9 * o.target_error || attempt >= kMaxAttempts)) break;
+    if (attempt >= kMaxAttempts) {
+      // Convergence (the model has not landed in kMaxAttempts rounds):
+      // every part keeps all its components, maps and means go finer with
+      // the step, and the step halves each round.
+      for (uint32_t p = 0; p < seg.part_count; ++p) alloc.k[p] = candidates[p].kmax;
+      delta *= 0.5;
+      if (attempt % 3 == 0) requantize(delta);
+      continue;
+    }
     // Truncation and quantization noise were both planned against the
     // allocation budget, so the error scales with it: rescale and re-allocate.
     const double ratio = o.target_error / std::max(last.error.kg_percent, 1e-12);
@@ -282,14 +491,30 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   return best;
 }
 
+}  // namespace
+
+// A file that meets the target always beats one that misses; then the
+// smaller one wins.
+static bool Better(const EncodeResult& x, const EncodeResult& y) {
+  if (x.target_met != y.target_met) return x.target_met;
+  if (!x.target_met) return x.error.kg_percent < y.error.kg_percent;
+  return x.bytes.size() < y.bytes.size();
+}
+
 EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
-  if (o.method == Method::kPca) return EncodePca(a, o);
-  EncodeResult motion = EncodeMotion(a, o);
-  if (motion.method == Method::kPca) return motion;  // one part: already single-pass
-  // Where the decomposition does not pay, the single-pass file is kept.
-  EncodeResult single = EncodePca(a, o);
-  const bool motion_ok = motion.target_met || !single.target_met;
-  return motion_ok && motion.bytes.size() <= single.bytes.size() ? motion : single;
+  // A fixed K is a single-pass notion: parts choose their own k.
+  if (o.method == Method::kPca || o.bases > 0) return EncodePca(a, o);
+  // Where the decomposition does not pay, the single-pass file is kept; the
+  // two encoders are independent and run side by side.
+  EncodeResult results[2];
+  if (o.threads == 1) {
+    results[0] = EncodeMotion(a, o);
+    if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
+    results[1] = EncodePca(a, o);
+  } else {
+    ParallelFor(2, o.threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, o) : EncodePca(a, o); });
+  }
+  return Better(results[0], results[1]) ? results[0] : results[1];
 }
 
 }  // namespace mpca

@@ -105,13 +105,26 @@ void MergeFragments(const MotionAnalysis& an, std::vector<uint32_t>& label, uint
   }
 }
 
+// The q-quantile of the subset's edge similarities (each edge once).
+double SimilarityQuantile(const MotionAnalysis& an, double q) {
+  std::vector<double> all;
+  for (uint32_t s = 0; s < an.neighbours.size(); ++s)
+    for (size_t e = 0; e < an.neighbours[s].size(); ++e)
+      if (an.neighbours[s][e] > s) all.push_back(an.similarity[s][e]);
+  if (all.empty()) return 1;
+  const size_t at = std::min(all.size() - 1, size_t(q * double(all.size())));
+  std::nth_element(all.begin(), all.begin() + std::ptrdiff_t(at), all.end());
+  return all[at];
+}
+
 // Grows and merges inside `subset`; writes global part labels from *next.
 void DecomposeSubset(const Animation& a, const MeshGraph& g, const std::vector<uint32_t>& subset,
                      double diagonal, size_t min_size, const MotionOptions& o, std::vector<uint32_t>& part,
                      uint32_t* next, MotionAnalysis* analysis_out) {
   MotionAnalysis an = AnalyseMotion(a, g, subset, diagonal, o);
   uint32_t count = 0;
-  std::vector<uint32_t> label = Grow(an, o.grow_threshold, &count);
+  const double threshold = o.grow_quantile > 0 ? SimilarityQuantile(an, o.grow_quantile) : o.grow_threshold;
+  std::vector<uint32_t> label = Grow(an, threshold, &count);
   MergeFragments(an, label, count, min_size, o.merge_threshold);
   for (size_t s = 0; s < subset.size(); ++s) part[subset[s]] = *next + label[s];
   *next += count;

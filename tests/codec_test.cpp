@@ -132,7 +132,7 @@ TEST(Codec, FixedBasisCountIsHonoured) {
 TEST(Codec, AlignmentCanBeTurnedOff) {
   Animation a = Creature();
   EncodeOptions o;
-  o.align = false;
+  o.align = Alignment::kNone;
   EncodeResult r = Encode(a, o);
   EXPECT_FALSE(r.aligned);
   EXPECT_TRUE(r.target_met);

@@ -63,6 +63,7 @@ const std::vector<uint8_t>& SmallFile() {
     EncodeOptions o;
     o.source_name = "creature";
     o.method = Method::kPca;  // a version 1.0 file
+    o.align = Alignment::kAffine;  // with an ALGN chunk, which the structural tests remove
     return Encode(test::SmallCreature(), o).bytes;
   }();
   return bytes;

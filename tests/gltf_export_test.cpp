@@ -56,7 +56,7 @@ std::vector<uint8_t> ReleasedV2() {
 std::vector<uint8_t> UnalignedPca() {
   EncodeOptions o;
   o.method = Method::kPca;
-  o.align = false;
+  o.align = Alignment::kNone;
   return Encode(test::SmallCreature(), o).bytes;
 }
 

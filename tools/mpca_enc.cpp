@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   std::string input, output, topology, clip = "0";
   double target = 0.5, fps = 30.0;
   int bases = 0, level = 16;
-  bool no_align = false, json = false, quiet = false, verbose = false, force = false, demo = false;
+  bool no_align = false, best_effort = false, json = false, quiet = false, verbose = false, force = false, demo = false;
   app.add_option("input", input, "input: .pc2, .gltf/.glb, .obj, a directory of .obj frames, or a pattern like frames/%04d.obj");
   app.add_option("-o,--output", output, "output .mpca file");
   auto* target_opt = app.add_option("--target-error", target, "target KG error in percent (default 0.5)")->check(CLI::Range(1e-6, 99.0));
@@ -28,7 +28,17 @@ int main(int argc, char** argv) {
   app.add_option("--fps", fps, "frame rate: stored for PC2/OBJ input, sampling rate for glTF (default 30)")->check(CLI::Range(1e-3, 10000.0));
   app.add_option("--clip", clip, "glTF animation clip, by name or index (default 0)");
   app.add_option("--topology", topology, "OBJ with the faces of a PC2 input (default: the .obj beside it)");
-  app.add_flag("--no-align", no_align, "no per-frame affine alignment");
+  std::string align = "auto";
+  int threads = 0;
+  app.add_option("--align", align,
+                 "maps that remove global motion: auto (chosen by rate, per file and per part), none, similarity "
+                 "(rotation, translation and scale), affine (default auto)")
+      ->check(CLI::IsMember({"auto", "none", "similarity", "affine"}));
+  app.add_flag("--no-align", no_align, "no alignment maps at all (same as --align none)");
+  app.add_flag("--best-effort", best_effort,
+               "write the file even when no file meeting the target was found (exit status 0, with a warning)");
+  app.add_option("--threads", threads, "worker threads (default: all cores; the output is the same for any count)")
+      ->check(CLI::Range(1, 256));
   std::string method = "motion";
   EncodeOptions defaults;
   int passes = defaults.passes, overlap = defaults.overlap;
@@ -72,11 +82,21 @@ int main(int argc, char** argv) {
     EncodeOptions options;
     options.target_error = target;
     options.bases = bases;
-    options.align = !no_align;
+    if (no_align && align != "auto" && align != "none") throw Error("--no-align contradicts --align " + align);
+    options.align = no_align || align == "none" ? Alignment::kNone
+                    : align == "similarity"      ? Alignment::kSimilarity
+                    : align == "affine"          ? Alignment::kAffine
+                                                 : Alignment::kAuto;
+    options.threads = threads;
     options.method = method == "pca" ? Method::kPca : Method::kMotion;
     options.passes = passes;
     options.overlap = overlap;
     options.motion = motion;
+    // Thresholds given by hand are used as given; otherwise the encoder
+    // tries several decompositions and keeps the cheapest.
+    for (const char* flag : {"--grow-threshold", "--merge-threshold", "--min-part", "--complexity-threshold",
+                             "--correlation-threshold", "--epsilon", "--split-fraction"})
+      if (app.count(flag)) options.motion.adaptive = false;
     options.zstd_level = level;
     options.source_name = std::filesystem::path(input).filename().string();
     if (progress.enabled()) options.progress = [&](const std::string& s) { progress(s); };
@@ -88,13 +108,23 @@ int main(int argc, char** argv) {
     summary.triangles = uint32_t(animation.triangle_count());
     summary.target_error = target;
     summary.result = Encode(animation, options);
+    // A file that misses the error the user asked for is not written
+    // unless asked: a silent miss is worse than no file.
+    if (!summary.result.target_met && !best_effort) {
+      char text[256];
+      std::snprintf(text, sizeof text,
+                    "no file meets the target: KG error %.4f %% is above %g %%%s; nothing written "
+                    "(--best-effort writes it anyway)",
+                    summary.result.error.kg_percent, target, bases ? " with --bases fixed (raise or drop it)" : "");
+      throw Error(text);
+    }
     io::WriteFileAtomically(output, summary.result.bytes);
     summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (json) std::printf("%s\n", tools::ToJson(summary).dump().c_str());
     else if (!quiet) std::printf("%s", tools::ToText(summary).c_str());
-    if (!summary.result.target_met && !quiet)
-      std::fprintf(stderr, "mpca-enc: warning: KG error %.4f %% is above the target %g %%%s\n",
-                   summary.result.error.kg_percent, target, bases ? " (raise --bases)" : "");
+    if (!summary.result.target_met)  // only with --best-effort; shown even with -q
+      std::fprintf(stderr, "mpca-enc: warning: KG error %.4f %% is above the target %g %% (--best-effort)\n",
+                   summary.result.error.kg_percent, target);
     return 0;
   });
 }

@@ -42,7 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mpca::EncodeOptions options;
   options.method = data[3] & 1 ? mpca::Method::kMotion : mpca::Method::kPca;
   options.target_error = 0.1 + (data[3] >> 1) % 20 * 0.1;
-  options.align = (data[3] & 0x80) == 0;
+  options.align = (data[3] & 0x80) == 0 ? mpca::Alignment::kAffine : mpca::Alignment::kNone;
   std::vector<uint8_t> first;
   try {
     first = mpca::Encode(a, options).bytes;
