@@ -244,3 +244,16 @@ TEST(Decoder, DecodingAFrameAllocatesNothing) {
   EXPECT_EQ(hooked, before_hook);
   mpca_decoder_destroy(d);
 }
+
+// Threads only share out independent candidates: the bytes are the same
+// for any thread count (a batch scheduler may run the tool anywhere).
+TEST(Codec, OutputIsTheSameForAnyThreadCount) {
+  const Animation a = test::MediumCreature();
+  EncodeOptions o;
+  o.threads = 1;
+  const std::vector<uint8_t> one = Encode(a, o).bytes;
+  for (int threads : {2, 3, 8}) {
+    o.threads = threads;
+    EXPECT_TRUE(Encode(a, o).bytes == one) << threads << " threads";
+  }
+}
