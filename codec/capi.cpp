@@ -1,6 +1,7 @@
 // The C API over the decoder: argument checks, limits, and a catch-all so
 // that no C++ exception (from Draco's use of the C++ heap) crosses into C.
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <new>
 
@@ -15,11 +16,21 @@ struct mpca_decoder {
 namespace {
 constexpr uint64_t kDefaultMaxMemory = uint64_t(2) << 30;
 
+// A span no buffer can have: what a product past 64 bits saturates to, so
+// an absurd stride reads as "buffer too small", never as a wrapped size.
+constexpr uint64_t kNoBuffer = UINT64_MAX;
+
+// a * b + c, or kNoBuffer when it does not fit in 64 bits.
+uint64_t CheckedSpan(uint64_t a, uint64_t b, uint64_t c) {
+  if (a != 0 && b > (kNoBuffer - 1 - c) / a) return kNoBuffer;
+  return a * b + c;
+}
+
 // Bytes a frame laid out with `stride` spans, or 0 when the stride is not
 // a usable one (below 12 bytes or not float aligned).
 uint64_t FrameSpan(const mpca::dec::Model& m, size_t stride) {
   if (stride < 12 || stride % 4 != 0) return 0;
-  return m.vertex_count ? uint64_t(m.vertex_count - 1) * stride + 12 : 0;
+  return m.vertex_count ? CheckedSpan(uint64_t(m.vertex_count - 1), stride, 12) : 0;
 }
 
 template <class T>
@@ -160,8 +171,8 @@ mpca_status mpca_decoder_decode_frames(const mpca_decoder* d, uint32_t first, ui
     return MPCA_ERROR_INVALID_ARGUMENT;
   if (count == 0 || first >= m.frame_count || count > m.frame_count - first)
     return MPCA_ERROR_OUT_OF_RANGE;
-  const uint64_t need = uint64_t(count - 1) * frame_stride_bytes + span;
-  if (buffer_bytes < need) return MPCA_ERROR_BUFFER_TOO_SMALL;
+  const uint64_t need = span == kNoBuffer ? kNoBuffer : CheckedSpan(uint64_t(count - 1), frame_stride_bytes, span);
+  if (need == kNoBuffer || buffer_bytes < need) return MPCA_ERROR_BUFFER_TOO_SMALL;
   for (uint32_t j = 0; j < count; ++j)
     mpca::dec::ReconstructFrame(m, first + j, positions + uint64_t(j) * (frame_stride_bytes / 4),
                                 stride_bytes / 4);
@@ -174,7 +185,7 @@ mpca_status mpca_decoder_decode_time(const mpca_decoder* d, double seconds, floa
   const mpca::dec::Model& m = d->model;
   const uint64_t span = FrameSpan(m, stride_bytes);
   if (span == 0) return MPCA_ERROR_INVALID_ARGUMENT;
-  if (buffer_bytes < span) return MPCA_ERROR_BUFFER_TOO_SMALL;
+  if (span == kNoBuffer || buffer_bytes < span) return MPCA_ERROR_BUFFER_TOO_SMALL;
   constexpr double kSlack = 1e-3;  // of a frame: absorbs t = f / fps rounding
   const double last = double(m.frame_count - 1);
   double position = seconds * double(m.fps);
@@ -195,7 +206,8 @@ mpca_status mpca_decoder_normals(const mpca_decoder* d, const float* positions,
   const uint64_t position_span = FrameSpan(m, position_stride_bytes);
   const uint64_t normal_span = FrameSpan(m, normal_stride_bytes);
   if (position_span == 0 || normal_span == 0) return MPCA_ERROR_INVALID_ARGUMENT;
-  if (positions_bytes < position_span || normals_bytes < normal_span)
+  if (position_span == kNoBuffer || normal_span == kNoBuffer || positions_bytes < position_span ||
+      normals_bytes < normal_span)
     return MPCA_ERROR_BUFFER_TOO_SMALL;
   const size_t ps = position_stride_bytes / 4, ns = normal_stride_bytes / 4;
   for (uint32_t v = 0; v < m.vertex_count; ++v) {

@@ -37,6 +37,15 @@ double ReadComponent(const uint8_t* p, int type, bool normalized) {
   return 0;
 }
 
+// A value read as an index (an index buffer, sparse indices, joints),
+// refused unless it is an integer in [0, limit): a FLOAT -1.0 must not
+// reach a cast to an unsigned type (undefined behaviour).
+size_t ToIndex(const Context& cx, double v, size_t limit, const char* what) {
+  if (!(v >= 0) || v != std::floor(v) || !(v < double(limit)))
+    cx.Fail(std::string(what) + " " + std::to_string(v) + " is not an integer in [0, " + std::to_string(limit) + ")");
+  return size_t(v);
+}
+
 // Reads `accessor` into count * components doubles, with bounds checks on
 // every view (tinygltf does not check them), sparse substitution included.
 std::vector<double> ReadAccessor(const Context& cx, int index, int want_components = 0) {
@@ -50,6 +59,22 @@ std::vector<double> ReadAccessor(const Context& cx, int index, int want_componen
     cx.Fail("accessor " + std::to_string(index) + " has " + std::to_string(comps) +
             " components, expected " + std::to_string(want_components));
   const size_t count = acc.count;
+  const size_t elem_bytes = size_t(comps * csize);
+  // The count is checked against the bytes that back it before anything
+  // is allocated: "count": 1000000000 over a 16-byte buffer is refused
+  // here, not after asking for 8 GB.
+  if (acc.bufferView >= 0 && count > 0) {
+    if (size_t(acc.bufferView) >= m.bufferViews.size()) cx.Fail("bufferView index out of range");
+    const tinygltf::BufferView& view = m.bufferViews[size_t(acc.bufferView)];
+    const size_t stride = view.byteStride ? view.byteStride : elem_bytes;
+    const size_t avail = acc.byteOffset <= view.byteLength ? view.byteLength - acc.byteOffset : 0;
+    if (avail < elem_bytes || count - 1 > (avail - elem_bytes) / stride)
+      cx.Fail("accessor " + std::to_string(index) + " has " + std::to_string(count) +
+              " elements, more than its bufferView holds");
+  }
+  if (acc.sparse.isSparse && (acc.sparse.count < 0 || size_t(acc.sparse.count) > count))
+    cx.Fail("accessor " + std::to_string(index) + " has more sparse entries than elements");
+  if (count > SIZE_MAX / 8 / size_t(comps)) cx.Fail("accessor " + std::to_string(index) + " is too large");
   std::vector<double> out(count * size_t(comps), 0.0);
 
   auto read_view = [&](int view_index, size_t byte_offset, size_t n, int ctype, int nc,
@@ -81,7 +106,7 @@ std::vector<double> ReadAccessor(const Context& cx, int index, int want_componen
     const int itype = acc.sparse.indices.componentType;
     read_view(acc.sparse.indices.bufferView, size_t(acc.sparse.indices.byteOffset), n, itype, 1,
               size_t(tinygltf::GetComponentSizeInBytes(uint32_t(itype))),
-              [&](size_t i, int, const uint8_t* p) { idx[i] = size_t(ReadComponent(p, itype, false)); });
+              [&](size_t i, int, const uint8_t* p) { idx[i] = ToIndex(cx, ReadComponent(p, itype, false), count, "sparse accessor index"); });
     read_view(acc.sparse.values.bufferView, size_t(acc.sparse.values.byteOffset), n,
               acc.componentType, comps, elem, [&](size_t i, int c, const uint8_t* p) {
                 if (idx[i] >= count) cx.Fail("sparse accessor index out of range");
@@ -239,7 +264,7 @@ struct Primitive {
 std::vector<uint32_t> Triangulate(const Context& cx, const tinygltf::Primitive& p, size_t vertices) {
   std::vector<uint32_t> idx;
   if (p.indices >= 0) {
-    for (double v : ReadAccessor(cx, p.indices, 1)) idx.push_back(uint32_t(v));
+    for (double v : ReadAccessor(cx, p.indices, 1)) idx.push_back(uint32_t(ToIndex(cx, v, vertices, "primitive index")));
   } else {
     for (size_t i = 0; i < vertices; ++i) idx.push_back(uint32_t(i));
   }
@@ -480,8 +505,7 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
           for (int k = 0; k < 4; ++k) {
             const double w = p.weights[4 * v + size_t(k)];
             if (w == 0) continue;
-            const size_t joint = size_t(p.joints[4 * v + size_t(k)]);
-            if (joint >= joint_matrix.size()) cx.Fail("vertex joint index out of range");
+            const size_t joint = ToIndex(cx, p.joints[4 * v + size_t(k)], joint_matrix.size(), "vertex joint index");
             r += w * (joint_matrix[joint] * h);
           }
         } else {

@@ -1,6 +1,7 @@
 #include "io/obj.h"
 
 #include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -56,6 +57,9 @@ ObjMesh ReadObj(const std::string& path) {
         // Negative indices count back from the vertices read so far.
         int64_t resolved = index > 0 ? index - 1 : int64_t(mesh.vertex_count()) + index;
         if (index == 0 || resolved < 0) Fail(path, line, "face index " + std::to_string(index) + " is invalid");
+        // Checked before any narrowing: 4294967297 must not wrap to vertex 0.
+        if (resolved >= int64_t(UINT32_MAX))
+          Fail(path, line, "face index " + std::to_string(index) + " is out of range");
         face.push_back(resolved);
       }
       if (face.size() < 3) Fail(path, line, "face with fewer than 3 vertices");

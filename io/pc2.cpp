@@ -1,5 +1,6 @@
 #include "io/pc2.h"
 
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 
@@ -34,10 +35,14 @@ Animation ReadPc2(const std::string& path) {
   if (points <= 0 || samples <= 0)
     throw Error(path + ": PC2 header has " + std::to_string(points) + " points and " +
                 std::to_string(samples) + " samples");
-  const uint64_t expected = kHeaderSize + uint64_t(points) * uint64_t(samples) * 12;
+  // points * samples < 2^62 cannot wrap; times 12 can (842443544 points x
+  // 1824726041 samples wraps to exactly 64 bytes), so it is bounded first.
+  const uint64_t values = uint64_t(points) * uint64_t(samples);
+  const uint64_t expected = values <= (UINT64_MAX - kHeaderSize) / 12 ? kHeaderSize + values * 12 : UINT64_MAX;
   if (expected != size)
     throw Error(path + ": PC2 header claims " + std::to_string(points) + " points x " +
-                std::to_string(samples) + " samples (" + std::to_string(expected) +
+                std::to_string(samples) + " samples (" +
+                (expected == UINT64_MAX ? std::string("more than 2^64") : std::to_string(expected)) +
                 " bytes) but the file has " + std::to_string(size) + " bytes");
   Animation a;
   a.vertex_count = uint32_t(points);

@@ -156,6 +156,40 @@ TEST(BadInput, Pc2ClaimingMoreDataThanItHasIsRefusedBeforeReading) {
   EXPECT_THROW(io::ReadPc2(dir + "/b.pc2"), Error);
 }
 
+// Counts whose byte size wraps 64 bits to exactly the file's size: the
+// check must not pass, and the error must be mpca's own (not a
+// std::length_error from the allocation that would follow).
+TEST(BadInput, Pc2WhoseSizeWrapsIsRefusedWithAClearError) {
+  const std::string dir = test::TempDir("wrap-pc2");
+  std::vector<uint8_t> bytes(64, 0);
+  std::memcpy(bytes.data(), "POINTCACHE2", 12);
+  const int32_t version = 1, points = 842443544, samples = 1824726041;
+  static_assert(uint64_t(842443544) * 1824726041 * 12 + 32 == 64, "the wrap this test is about");
+  std::memcpy(bytes.data() + 12, &version, 4);
+  std::memcpy(bytes.data() + 16, &points, 4);
+  std::memcpy(bytes.data() + 28, &samples, 4);
+  io::WriteFileAtomically(dir + "/w.pc2", bytes);
+  try {
+    io::ReadPc2(dir + "/w.pc2");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("842443544 points"), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not an mpca::Error: " << e.what();
+  }
+}
+
+// A face index past 32 bits must not wrap to a valid vertex (4294967297
+// would be vertex 0 after a 32-bit cast).
+TEST(BadInput, ObjFaceIndexPast32BitsIsRefused) {
+  const std::string dir = test::TempDir("wrap-obj");
+  for (const char* face : {"f 4294967297 2 3\n", "f 1 2 4294967298\n", "f 1 2 -4294967297\n"}) {
+    const std::string text = std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\n") + face;
+    io::WriteFileAtomically(dir + "/w.obj", std::vector<uint8_t>(text.begin(), text.end()));
+    EXPECT_THROW(io::ReadObj(dir + "/w.obj"), Error) << face;
+  }
+}
+
 TEST(BadInput, ToolsLeaveNoPartialOutput) {
   const std::string dir = test::TempDir("bad-tools");
   Animation a = Grid();

@@ -2,6 +2,7 @@
 // playback, frame ranges, normals, argument checks and decoding from many
 // threads at once.
 #include <cmath>
+#include <cstdint>
 #include <thread>
 #include <vector>
 
@@ -205,4 +206,27 @@ TEST(CApi, OneDecoderServesManyThreads) {
 TEST(CApi, VersionMatchesTheHeader) {
   EXPECT_EQ(mpca_version(),
             MPCA_VERSION_MAJOR * 10000u + MPCA_VERSION_MINOR * 100u + MPCA_VERSION_PATCH);
+}
+
+// Strides near SIZE_MAX: the span (vertices - 1) * stride + 12 wraps 64
+// bits, and a wrapped span would pass the buffer check and write out of
+// bounds. Every entry point must refuse and leave the buffer untouched.
+TEST_P(BothFiles, AbsurdStridesAreRefusedWithoutWriting) {
+  Decoder dec(File());
+  ASSERT_GT(dec.info.vertex_count, 2u);
+  std::vector<float> buffer(size_t(dec.info.vertex_count) * 3, -7.0f);
+  const size_t bytes = buffer.size() * 4;
+  // (n - 1) * stride + 12 for this stride wraps to a few bytes.
+  const uint64_t n1 = dec.info.vertex_count - 1;
+  const size_t wrapping = size_t(((UINT64_MAX / n1) + 1) & ~uint64_t(3));
+  for (size_t stride : {SIZE_MAX - 3, wrapping, SIZE_MAX / 2 & ~size_t(3)}) {
+    SCOPED_TRACE(stride);
+    EXPECT_EQ(mpca_decoder_decode_frame(dec.d, 0, buffer.data(), stride, bytes), MPCA_ERROR_BUFFER_TOO_SMALL);
+    EXPECT_EQ(mpca_decoder_decode_time(dec.d, 0.0, buffer.data(), stride, bytes), MPCA_ERROR_BUFFER_TOO_SMALL);
+    EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, 2, buffer.data(), 12, stride, bytes), MPCA_ERROR_BUFFER_TOO_SMALL);
+    std::vector<float> normals(buffer.size());
+    EXPECT_EQ(mpca_decoder_normals(dec.d, buffer.data(), 12, bytes, normals.data(), stride, bytes),
+              MPCA_ERROR_BUFFER_TOO_SMALL);
+    for (float x : buffer) ASSERT_EQ(x, -7.0f);
+  }
 }

@@ -1,6 +1,8 @@
 // glTF evaluation on small files written here, for what the corpus does not
 // exercise: STEP and CUBICSPLINE samplers, node hierarchies, clip choice,
 // URIs that leave the folder.
+#include <sys/resource.h>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -178,4 +180,47 @@ TEST(Gltf, AHugeDurationIsRefusedBeforeSampling) {
   j["accessors"][1]["max"] = {late};
   Save(path, j);
   EXPECT_NE(Message(path).find("would exceed"), std::string::npos) << Message(path);
+}
+
+// An accessor's count is checked against its bufferView before anything is
+// allocated: 2e8 VEC3 over a 36-byte view was refused only after ~5 GB of
+// doubles had been asked for (and touched).
+TEST(Gltf, AccessorCountPastItsBufferIsRefusedBeforeAllocating) {
+  const std::string dir = test::TempDir("gltf-count");
+  const std::string path = WriteAnimatedTriangle(dir);
+  json j = Load(path);
+  j["accessors"][0]["count"] = 200000000;
+  Save(path, j);
+  struct rusage before, after;
+  getrusage(RUSAGE_SELF, &before);
+  const std::string message = Message(path);
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_NE(message.find("more than its bufferView holds"), std::string::npos) << message;
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 200 * 1024) << "KiB of peak growth";
+}
+
+// Index values are refused unless they are integers in range before any
+// cast to an unsigned type: a FLOAT index of -1.0 (or 0.5) is an error, not
+// undefined behaviour.
+TEST(Gltf, NonIntegerOrNegativeIndicesAreRefused) {
+  for (float bad : {-1.0f, 0.5f, 3.0f}) {
+    SCOPED_TRACE(bad);
+    const std::string dir = test::TempDir("gltf-index");
+    const std::string path = WriteAnimatedTriangle(dir);
+    std::vector<uint8_t> bin = io::ReadFileBytes(dir + "/t.bin");
+    const size_t at = bin.size();
+    const float indices[3] = {0.0f, 1.0f, bad};
+    bin.resize(at + sizeof indices);
+    std::memcpy(bin.data() + at, indices, sizeof indices);
+    io::WriteFileAtomically(dir + "/t.bin", bin);
+    json j = Load(path);
+    j["buffers"][0]["byteLength"] = bin.size();
+    j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", sizeof indices}});
+    j["accessors"].push_back({{"bufferView", j["bufferViews"].size() - 1}, {"componentType", 5126}, {"count", 3},
+                              {"type", "SCALAR"}});
+    j["meshes"][0]["primitives"][0]["indices"] = j["accessors"].size() - 1;
+    Save(path, j);
+    EXPECT_NE(Message(path).find("primitive index"), std::string::npos) << Message(path);
+    EXPECT_NE(Message(path).find("is not an integer in [0, 3)"), std::string::npos) << Message(path);
+  }
 }
