@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <mutex>
+#include <system_error>
 #include <string>
 #include <thread>
 
@@ -75,6 +77,9 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
 // bases. Steps come from budget shares, or from noise_step when > 0.
 PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, bool similarity,
                         double budget, double noise_step, PartData* d) {
+  // One part holding the whole mesh may need every component (noise, long
+  // rich clips); parts of a decomposition are capped to bound the bases.
+  const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const uint32_t np = uint32_t(d->membership.vertices.size());
   const double share = budget * np / n;
@@ -94,7 +99,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
   }
   d->mean = RemoveMean(d->y, share, noise_step);
   d->pca = ComputeGramPca(d->y);
-  const int kmax = std::min(d->pca.rank, kMaxPartComponents);
+  const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
   d->bases = SpatialBases(d->y, d->pca, kmax);
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
@@ -173,15 +178,24 @@ void ParallelFor(size_t count, int threads, F f) {
   }
   std::atomic<size_t> next{0};
   std::vector<std::exception_ptr> errors(workers);
+  auto work = [&](size_t w) {
+    try {
+      for (size_t i; (i = next++) < count;) f(i);
+    } catch (...) {
+      errors[w] = std::current_exception();
+    }
+  };
   std::vector<std::thread> pool;
-  for (size_t w = 0; w < workers; ++w)
-    pool.emplace_back([&, w] {
-      try {
-        for (size_t i; (i = next++) < count;) f(i);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
+  // The calling thread is worker 0; if a thread cannot be started, the
+  // ones that did (and this one) take its share.
+  for (size_t w = 1; w < workers; ++w) {
+    try {
+      pool.emplace_back(work, w);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work(0);
   for (auto& t : pool) t.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
@@ -250,7 +264,11 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   layouts[0].description = describe(settings[distinct[0]]);
   ParallelFor(distinct.size() - 1, o.threads,
               [&](size_t i) {
-                layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, o, budget);
+                try {
+                  layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, o, budget);
+                } catch (const Error&) {
+                  return;  // maps singular once quantized: not a candidate (bits stay infinite)
+                }
                 layouts[i + 1].description = describe(settings[distinct[i + 1]]);
               });
   size_t chosen = 0;
@@ -412,11 +430,15 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   }
   contents.metadata = EncoderMetadata(o.source_name, o.target_error);
   contents.metadata.push_back({"decomposition", layout.description});
-  int own_maps = 0;
-  for (const PartData& d : parts) own_maps += d.own_alignment ? 1 : 0;
-  contents.metadata.push_back({"alignment", std::string(contents.aligned ? "affine" : "none") + " for the mesh, " +
-                                                std::to_string(own_maps) + " of " + std::to_string(parts.size()) +
-                                                " parts with their own maps"});
+  int own_similarity = 0, own_affine = 0;
+  for (const PartData& d : parts) {
+    own_similarity += d.own_alignment && d.similarity ? 1 : 0;
+    own_affine += d.own_alignment && !d.similarity ? 1 : 0;
+  }
+  contents.metadata.push_back({"alignment", std::string(contents.aligned ? "affine" : "none") + " for the mesh; of " +
+                                                std::to_string(parts.size()) + " parts, " +
+                                                std::to_string(own_similarity) + " with their own similarity maps, " +
+                                                std::to_string(own_affine) + " with their own affine maps"});
 
   EncodeResult best, last;
   StreamContents best_contents;
@@ -450,14 +472,22 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       best_contents = contents;
       best.parts = ReportParts(a, decoded, parts, alloc.k);
     }
-    if (last.target_met && (last.error.kg_percent >= 0.9 * o.target_error || attempt >= kMaxAttempts)) break;
+    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (attempt >= kMaxAttempts && !best.bytes.empty()) break;  // the smallest file that met stands
     if (attempt >= kMaxAttempts) {
-      // Convergence (the model has not landed in kMaxAttempts rounds):
-      // every part keeps all its components, maps and means go finer with
-      // the step, and the step halves each round.
-      for (uint32_t p = 0; p < seg.part_count; ++p) alloc.k[p] = candidates[p].kmax;
+      // Convergence (no file has met the target in kMaxAttempts rounds):
+      // every part keeps all the components it may have (up to
+      // kMaxPartComponents), maps and means go finer with the step, and the
+      // step halves each round.
       delta *= 0.5;
-      if (attempt % 3 == 0) requantize(delta);
+      if (attempt % 3 == 0) {
+        try {
+          requantize(delta);  // redoes the PCAs: kmax may change
+        } catch (const Error&) {
+          break;  // finer maps turn singular: nothing finer to try
+        }
+      }
+      for (uint32_t p = 0; p < seg.part_count; ++p) alloc.k[p] = candidates[p].kmax;
       continue;
     }
     // Truncation and quantization noise were both planned against the
@@ -512,7 +542,17 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
     results[1] = EncodePca(a, o);
   } else {
-    ParallelFor(2, o.threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, o) : EncodePca(a, o); });
+    // Each side gets half the threads; progress messages are serialized.
+    EncodeOptions side = o;
+    const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    side.threads = std::max(1, threads / 2);
+    std::mutex said;
+    if (o.progress)
+      side.progress = [&](const std::string& s) {
+        std::lock_guard<std::mutex> lock(said);
+        o.progress(s);
+      };
+    ParallelFor(2, threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, side) : EncodePca(a, side); });
   }
   return Better(results[0], results[1]) ? results[0] : results[1];
 }

@@ -37,13 +37,17 @@ struct ComponentChoice {
   double bits = 0;  // estimated bits of bases and coefficients at k
 };
 
+// The K with the least estimated bits at the budget, or, when `fixed` > 0,
+// the estimated bits of exactly that K (so that plans with K forced are
+// still ranked by their whole size).
 ComponentChoice ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& pca, double budget, uint32_t n,
-                                 uint32_t m) {
+                                 uint32_t m, int fixed = 0) {
   const int rank = pca.rank;
   int lo = 0;
   while (lo < rank && pca.Residual(lo) > 0.9 * budget) ++lo;
   int hi = lo;
   while (hi < rank && pca.Residual(hi) > 0.25 * budget) ++hi;
+  if (fixed > 0) lo = hi = std::min(fixed, rank);
   // Sample up to 8 K in [lo, hi] and keep the cheapest by estimated bits.
   Eigen::MatrixXd u = enc::SpatialBases(y, pca, hi);
   // Coefficients of the exact PCA: sigma_j v_j, no product with Y needed.
@@ -83,8 +87,7 @@ SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, do
   plan.pca = enc::ComputeGramPca(plan.prepared.y);
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
-  ComponentChoice choice{std::min(o.bases, plan.pca.rank), 0};
-  if (!o.bases) choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m);
+  const ComponentChoice choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m, o.bases);
   plan.k = choice.k;
   plan.delta = StepFor(pca_budget, plan.pca.Residual(plan.k), plan.k, n, m);
   if (plan.k > 0 && plan.delta == 0)
@@ -157,13 +160,14 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
       best.result = last;
       best.contents = contents;
     }
-    if (last.target_met && (last.error.kg_percent >= 0.9 * o.target_error || attempt >= kMaxAttempts)) break;
+    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (attempt >= kMaxAttempts && !best.result.bytes.empty()) break;  // the smallest file that met stands
     const double measured = (last.error.kg_percent / 100) * (last.error.kg_percent / 100) * denominator;
     const double truncation = plan.pca.Residual(k) * p.amplification;
     if (attempt >= kMaxAttempts) {
       // Convergence: finer maps and mean when they may hold the error,
       // then more components, then a finer step.
-      if (!last.target_met && attempt % 3 == 0 && (plan.aligned || k > 0)) {
+      if (attempt % 3 == 0) {
         table_budget *= 1.0 / 16;
         say("requantizing maps and mean finer");
         try {
@@ -193,7 +197,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
       delta *= 0.5;
     }
   }
-  if (best.result.bytes.empty()) {
+  if (best.result.bytes.empty()) {  // every round missed: the last is the finest
     best.result = last;
     best.contents = contents;
   }
@@ -207,7 +211,10 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   Validate(a);
   if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
   if (o.bases < 0) throw Error("--bases must be positive");
-  if (o.align == Alignment::kSimilarity) return EncodeSinglePartWithMaps(a, o);
+  if (o.align == Alignment::kSimilarity) {
+    if (o.bases) throw Error("--bases fixes a single-pass K; with --align similarity the file has one part: drop one");
+    return EncodeSinglePartWithMaps(a, o);
+  }
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
   const uint32_t n = a.vertex_count, m = a.frame_count;
   double denominator = KgDenominator(a);
@@ -243,8 +250,13 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   for (size_t i = 0; i < plans.size(); ++i) {
     if (i > 0 && plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits && best.result.target_met) break;
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
-    const bool better = best.result.bytes.empty() || (e.result.target_met && !best.result.target_met) ||
-                        (e.result.target_met == best.result.target_met && e.result.bytes.size() < best.result.bytes.size());
+    // A file that meets beats one that misses; of two that meet, the
+    // smaller; of two that miss, the one nearer the target.
+    const EncodeResult& x = e.result;
+    const EncodeResult& y = best.result;
+    const bool better = y.bytes.empty() || (x.target_met != y.target_met ? x.target_met
+                                            : x.target_met                ? x.bytes.size() < y.bytes.size()
+                                                                          : x.error.kg_percent < y.error.kg_percent);
     if (better) best = std::move(e);
   }
   if (o.zstd_level != best.contents.zstd_level) {

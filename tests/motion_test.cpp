@@ -163,8 +163,14 @@ TEST_P(MotionCorpus, SmallerThanSinglePassPca) {
   EncodeOptions o;
   o.target_error = c.target;
   EncodeResult motion = Encode(a, o);
+  // The best single pass, found here by forcing each alignment rather than
+  // trusting the encoder's own choice between them.
   o.method = Method::kPca;
+  o.align = Alignment::kNone;
   EncodeResult pca = Encode(a, o);
+  o.align = Alignment::kAffine;
+  EncodeResult affine = Encode(a, o);
+  if (affine.bytes.size() < pca.bytes.size()) pca = affine;
   ASSERT_TRUE(motion.target_met && pca.target_met);
   const double ratio = double(motion.bytes.size()) / double(pca.bytes.size());
   std::printf("[ motion ] %-16s target %.1f%%: motion %zu bytes (%zu parts), pca %zu bytes, ratio %.3f\n", c.entry,
@@ -204,6 +210,21 @@ INSTANTIATE_TEST_SUITE_P(Articulated, MotionCorpus,
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name + (info.param.target == 0.5 ? "_0p5" : "_0p1");
                          });
+
+// Cloth: the affine fit of each frame to the first turned the flag's
+// in-place motion into rank (8.5 bpvf at 0.5 % in v0.3.0). The default must
+// find the unaligned file, at most 1.0 bpvf, and meet the target.
+TEST(MotionCorpus, FlagIsCodedWithoutAlignmentByDefault) {
+  MPCA_REQUIRE_CORPUS();
+  Animation a = io::ReadAnimation(EntryPc2("flag"), {});
+  EncodeOptions o;
+  o.target_error = 0.5;
+  EncodeResult r = Encode(a, o);
+  const Animation back = DecodeAnimation(r.bytes, "flag");
+  EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, 0.5);
+  const double bpvf = 8.0 * double(r.bytes.size()) / (double(a.vertex_count) * a.frame_count);
+  EXPECT_LE(bpvf, 1.0);
+}
 
 TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
   MPCA_REQUIRE_CORPUS();

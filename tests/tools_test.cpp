@@ -212,7 +212,7 @@ TEST(Tools, SegWritesPartsMeshesAndPictures) {
 
 TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   const std::string dir = Sample("rd");
-  const std::string cmd = "mpca-rd " + dir + "/c.pc2 -o " + dir + "/rd -q --methods pca motion float32-zstd gltf-quantized16 iframe-pframe draco-per-frame --targets 1 0.5";
+  const std::string cmd = "mpca-rd " + dir + "/c.pc2 -o " + dir + "/rd -q --methods pca pca-affine motion float32-zstd gltf-quantized16 iframe-pframe draco-per-frame --targets 1 0.5";
   ToolRun first = Tool(cmd);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   auto lines = [&] {
@@ -222,8 +222,8 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
     return out;
   };
   std::vector<std::string> rows = lines();
-  // header, pca x2, motion x2, lossless, q16, then 5 widths each for I+P frames and Draco
-  ASSERT_EQ(rows.size(), 1u + 2 + 2 + 1 + 1 + 5 + 5);
+  // header, pca x2, pca-affine x2, motion x2, lossless, q16, then 5 widths each for I+P frames and Draco
+  ASSERT_EQ(rows.size(), 1u + 2 + 2 + 2 + 1 + 1 + 5 + 5);
   EXPECT_EQ(rows[0].rfind("input,method,target,bytes,bpvf,bpvf_without_connectivity,kg_percent", 0), 0u);
   EXPECT_NE(rows[1].find("c,pca,1,"), std::string::npos);
   std::string svg;
@@ -247,7 +247,7 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
   ASSERT_EQ(Tool(cmd).exit_code, 0);
   EXPECT_EQ(lines(), rows);
   ASSERT_EQ(Tool(cmd + " 0.2").exit_code, 0);
-  EXPECT_EQ(lines().size(), rows.size() + 2);
+  EXPECT_EQ(lines().size(), rows.size() + 3);
   // Every mpca row says whether its target was met, checked here against
   // the row's own measured error; baselines have no target.
   for (size_t i = 1; i < lines().size(); ++i) {
@@ -255,7 +255,7 @@ TEST(Tools, RdWritesCsvPlotAndSummaryAndResumes) {
     std::stringstream row(lines()[i]);
     for (std::string x; std::getline(row, x, ',');) f.push_back(x);
     ASSERT_EQ(f.size(), 12u) << lines()[i];
-    if (f[1] == "pca" || f[1] == "motion")
+    if (f[1] == "pca" || f[1] == "pca-affine" || f[1] == "motion")
       EXPECT_EQ(f[10], std::stod(f[6]) <= std::stod(f[2]) ? "1" : "0") << lines()[i];
     else
       EXPECT_EQ(f[10], "-") << lines()[i];
@@ -307,6 +307,30 @@ TEST(Tools, AlignOptionIsHonoured) {
     // A similarity for the whole mesh is one part with its own maps (2.0).
     EXPECT_EQ(i.dump().find("\"PALN\"") != std::string::npos, mode == "similarity") << i.dump();
   }
+  // The motion encoder under --align none writes no maps at all, global or
+  // per part; under auto its metadata says what was chosen.
+  const std::string medium = test::TempDir("align-medium");
+  Animation creature = test::MediumCreature();
+  io::WritePc2(medium + "/m.pc2", creature);
+  io::WriteObjFrame(medium + "/m.obj", creature, 0);
+  for (const std::string mode : {"none", "auto"}) {
+    ToolRun r = Tool("mpca-enc " + medium + "/m.pc2 -o " + medium + "/" + mode + ".mpca -q --align " + mode);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto i = nlohmann::json::parse(Tool("mpca-info " + medium + "/" + mode + ".mpca --json").out);
+    const std::string dump = i.dump();
+    if (mode == "none") {
+      EXPECT_EQ(dump.find("\"PALN\""), std::string::npos) << dump;
+      EXPECT_EQ(dump.find("\"ALGN\""), std::string::npos) << dump;
+    }
+    EXPECT_TRUE(i["metadata"].contains("decomposition")) << dump;
+    EXPECT_TRUE(i["metadata"].contains("alignment")) << dump;
+  }
+  // A threshold set by hand is used as given: no quantile search.
+  ToolRun hand = Tool("mpca-enc " + medium + "/m.pc2 -o " + medium + "/hand.mpca -q --method motion --grow-threshold 0.7");
+  ASSERT_EQ(hand.exit_code, 0) << hand.err;
+  const auto h = nlohmann::json::parse(Tool("mpca-info " + medium + "/hand.mpca --json").out);
+  ASSERT_TRUE(h["metadata"].contains("decomposition")) << h.dump();
+  EXPECT_NE(h["metadata"]["decomposition"].get<std::string>().find("threshold 0.7,"), std::string::npos) << h.dump();
   ToolRun bad = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/x.mpca --align sideways");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir + "/x.mpca"));
