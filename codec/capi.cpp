@@ -120,7 +120,11 @@ mpca_status mpca_decoder_info(const mpca_decoder* d, mpca_info* out) {
   out->version_major = m.version_major;
   out->version_minor = m.version_minor;
   out->method = m.method;
-  out->aligned = m.aligned ? 1 : 0;
+  // Any maps count: the mesh's global ones or a part's own (a file whose
+  // every part has its own maps has no global ALGN but is aligned).
+  bool aligned = m.aligned;
+  for (uint32_t p = 0; p < m.part_count; ++p) aligned |= m.parts[p].alignment != nullptr;
+  out->aligned = aligned ? 1 : 0;
   return MPCA_OK;
 }
 

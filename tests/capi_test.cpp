@@ -1,7 +1,9 @@
 // The runtime decoder's C API as a game engine uses it: fractional-time
 // playback, frame ranges, normals, argument checks and decoding from many
 // threads at once.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <thread>
 #include <vector>
@@ -229,4 +231,70 @@ TEST_P(BothFiles, AbsurdStridesAreRefusedWithoutWriting) {
               MPCA_ERROR_BUFFER_TOO_SMALL);
     for (float x : buffer) ASSERT_EQ(x, -7.0f);
   }
+}
+
+// The memory limit holds the bytes live at once, as mpca.h says: freed
+// scratch stops counting. A file opens with the limit set exactly to the
+// peak its allocator saw, and fails one byte under it.
+struct Peak {
+  size_t live = 0, peak = 0;
+  std::vector<std::pair<void*, size_t>> blocks;
+};
+void* PeakAlloc(void* opaque, size_t size) {
+  auto* p = static_cast<Peak*>(opaque);
+  void* block = std::malloc(size);
+  p->blocks.push_back({block, size});
+  p->live += size;
+  p->peak = std::max(p->peak, p->live);
+  return block;
+}
+void PeakFree(void* opaque, void* block) {
+  auto* p = static_cast<Peak*>(opaque);
+  for (auto& b : p->blocks)
+    if (b.first == block) {
+      p->live -= b.second;
+      b = {nullptr, 0};
+      break;
+    }
+  std::free(block);
+}
+
+TEST_P(BothFiles, MemoryLimitCountsLiveBytesExactly) {
+  const std::vector<uint8_t>& bytes = File();
+  Peak unlimited;
+  mpca_allocator hook{&unlimited, PeakAlloc, PeakFree};
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), &hook, nullptr, &d), MPCA_OK);
+  mpca_decoder_destroy(d);
+  EXPECT_EQ(unlimited.live, 0u) << "every block is freed";
+  const uint64_t peak = unlimited.peak;
+  ASSERT_GT(peak, 0u);
+  for (uint64_t limit : {peak, peak - 1}) {
+    Peak seen;
+    mpca_allocator counted{&seen, PeakAlloc, PeakFree};
+    mpca_limits limits{0, 0, limit};
+    d = nullptr;
+    const mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), &counted, &limits, &d);
+    EXPECT_EQ(s, limit == peak ? MPCA_OK : MPCA_ERROR_LIMIT_EXCEEDED) << limit << " of peak " << peak;
+    EXPECT_LE(seen.peak, limit);
+    mpca_decoder_destroy(d);
+  }
+}
+
+// mpca_info.aligned says whether any maps are applied: with every part on
+// its own maps there is no global ALGN, and the file is still aligned.
+TEST(CApi, AlignedCountsPartMaps) {
+  Animation a = test::MediumCreature();
+  EncodeOptions o;
+  o.method = Method::kPca;
+  o.align = Alignment::kSimilarity;  // one part, its own maps, no ALGN
+  const std::vector<uint8_t> own = Encode(a, o).bytes;
+  Decoder dec(own);
+  mpca_part_info part;
+  ASSERT_EQ(mpca_decoder_part(dec.d, 0, &part), MPCA_OK);
+  ASSERT_EQ(part.own_alignment, 1);
+  EXPECT_EQ(dec.info.aligned, 1);
+  o.align = Alignment::kNone;
+  Decoder none(Encode(a, o).bytes);
+  EXPECT_EQ(none.info.aligned, 0);
 }

@@ -74,7 +74,8 @@ typedef struct mpca_allocator {
 typedef struct mpca_limits {
   uint32_t max_vertices;    /* default 16 777 216 */
   uint32_t max_frames;      /* default 16 777 216 */
-  uint64_t max_memory;      /* bytes of decoded tables, default 2 GiB */
+  uint64_t max_memory;      /* bytes live at once through the allocator (tables, scratch,
+                               16 bytes of bookkeeping per block), default 2 GiB */
 } mpca_limits;
 
 typedef struct mpca_decoder mpca_decoder;
@@ -89,7 +90,7 @@ typedef struct mpca_info {
   uint16_t version_major;
   uint16_t version_minor;
   uint8_t method;           /* 0 = single-pass PCA, 1 = per-part PCA */
-  uint8_t aligned;          /* 1 when frames carry an affine alignment */
+  uint8_t aligned;          /* 1 when any maps are applied: the global ALGN or a part's own PALN */
 } mpca_info;
 
 /* Parses and validates a whole file held in memory. The caller keeps
