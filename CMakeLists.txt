@@ -56,15 +56,14 @@ set(MPCA_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 # Everything a game runtime links: container parsing, CRC, integer streams,
 # Draco connectivity decoding, dequantization and reconstruction. No Eigen
 # solvers, no tinygltf, no encoder code.
+# The decoder is the folder codec/dec (as zstd's lib/decompress) plus the
+# container reader; nothing of codec/enc may appear here.
+file(GLOB MPCA_DECODER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec/dec/*.cpp)
 add_library(mpca_decoder STATIC
   format/crc32.cpp
   format/container_reader.cpp
   format/metadata.cpp
-  codec/dec_int_stream.cpp
-  codec/dec_topology.cpp
-  codec/dec_stream.cpp
-  codec/dec_reconstruct.cpp
-  codec/capi.cpp
+  ${MPCA_DECODER_SOURCES}
 )
 target_include_directories(mpca_decoder PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -76,27 +75,13 @@ target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS})
 add_library(mpca::decoder ALIAS mpca_decoder)
 
 # ---------------------------------------------------------------- encoder
+# The encoder: codec/enc (with its baselines), the types in codec/common,
+# and the container writer.
+file(GLOB MPCA_ENCODER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec/enc/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/codec/enc/baselines/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/codec/common/*.cpp)
 add_library(mpca_encoder STATIC
   format/container_writer.cpp
-  codec/animation.cpp
-  codec/metrics.cpp
-  codec/decode_animation.cpp
-  codec/enc_int_stream.cpp
-  codec/enc_topology.cpp
-  codec/enc_align.cpp
-  codec/enc_pca.cpp
-  codec/enc_stream.cpp
-  codec/enc_quantize.cpp
-  codec/enc_pca_codec.cpp
-  codec/enc_motion_codec.cpp
-  codec/enc_self_check.cpp
-  codec/enc_parts.cpp
-  codec/enc_allocation.cpp
-  codec/enc_mesh_graph.cpp
-  codec/enc_motion_analysis.cpp
-  codec/enc_segment.cpp
-  codec/partition_metrics.cpp
-  codec/baselines/baselines.cpp
+  ${MPCA_ENCODER_SOURCES}
 )
 target_include_directories(mpca_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mpca_encoder PUBLIC mpca_decoder Eigen3::Eigen

@@ -13,9 +13,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "codec/enc_mesh_graph.h"
-#include "codec/enc_segment.h"
-#include "codec/encoder.h"
+#include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_segment.h"
+#include "codec/enc/encoder.h"
 #include "corpus/generator.h"
 #include "io/input.h"
 #include "mpca/mpca.h"

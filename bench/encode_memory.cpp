@@ -10,7 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "io/input.h"
 
 using namespace mpca;

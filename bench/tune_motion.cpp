@@ -13,7 +13,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "io/input.h"
 
 using namespace mpca;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::corpus {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::corpus {
 

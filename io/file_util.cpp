@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace fs = std::filesystem;
 

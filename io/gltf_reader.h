@@ -11,7 +11,7 @@
 #pragma once
 #include <string>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::io {
 

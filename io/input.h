@@ -4,7 +4,7 @@
 #pragma once
 #include <string>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::io {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::io {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::io {
 

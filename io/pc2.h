@@ -3,7 +3,7 @@
 #pragma once
 #include <string>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::io {
 

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "codec/decode_animation.h"
-#include "codec/enc_topology.h"
-#include "codec/encoder.h"
-#include "codec/metrics.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
+#include "codec/common/metrics.h"
 #include "corpus/generator.h"
 #include "io/file_util.h"
 #include "io/input.h"

@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"
 

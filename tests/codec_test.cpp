@@ -8,10 +8,10 @@
 #include <memory>
 #include <new>
 
-#include "codec/decode_animation.h"
-#include "codec/enc_pca.h"
-#include "codec/enc_topology.h"
-#include "codec/encoder.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_pca.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
 #include "corpus/generator.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"

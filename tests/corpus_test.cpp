@@ -4,9 +4,9 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "codec/decode_animation.h"
-#include "codec/enc_topology.h"
-#include "codec/encoder.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
 #include "io/gltf_reader.h"
 #include "io/input.h"
 #include "io/obj_sequence.h"

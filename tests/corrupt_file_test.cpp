@@ -6,8 +6,8 @@
 #include <cstring>
 #include <random>
 
-#include "codec/dec_model.h"
-#include "codec/enc_topology.h"
+#include "codec/dec/dec_model.h"
+#include "codec/enc/enc_topology.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"
 #include "mpca/mpca.h"

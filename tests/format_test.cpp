@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "codec/decode_animation.h"
-#include "codec/dec_model.h"
-#include "codec/encoder.h"
-#include "codec/enc_topology.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/dec/dec_model.h"
+#include "codec/enc/encoder.h"
+#include "codec/enc/enc_topology.h"
 #include "format/container_reader.h"
 #include "format/container_writer.h"
 #include "format/crc32.h"

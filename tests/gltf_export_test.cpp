@@ -6,9 +6,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "codec/decode_animation.h"
-#include "codec/encoder.h"
-#include "codec/metrics.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/encoder.h"
+#include "codec/common/metrics.h"
 #include "io/file_util.h"
 #include "io/gltf_reader.h"
 #include "io/input.h"

@@ -6,7 +6,7 @@
 #include <functional>
 #include <fstream>
 
-#include "codec/baselines/baselines.h"
+#include "codec/enc/baselines/baselines.h"
 #include "io/file_util.h"
 #include "io/input.h"
 #include "io/obj.h"

@@ -7,14 +7,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "codec/decode_animation.h"
-#include "codec/enc_mesh_graph.h"
-#include "codec/enc_segment.h"
-#include "codec/enc_topology.h"
-#include "codec/encoder.h"
-#include "codec/partition_metrics.h"
-#include "codec/enc_align.h"
-#include "codec/similarity_map.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_segment.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
+#include "codec/enc/partition_metrics.h"
+#include "codec/enc/enc_align.h"
+#include "codec/common/similarity_map.h"
 #include <Eigen/Dense>
 #include "io/input.h"
 #include "mpca/mpca.h"

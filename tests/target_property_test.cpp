@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "corpus/families.h"
 #include "corpus/generator.h"
 #include "mpca/mpca.h"

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "io/file_util.h"
 #include "io/pc2.h"
 #include "io/obj.h"

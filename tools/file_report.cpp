@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <memory>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 #include "format/byte_reader.h"
 #include "format/container_reader.h"
 #include "format/format_shared.h"

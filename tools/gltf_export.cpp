@@ -23,10 +23,10 @@
 #include <cmath>
 #include <numeric>
 
-#include "codec/animation.h"
-#include "codec/dec_model.h"
-#include "codec/metrics.h"
-#include "codec/version.h"
+#include "codec/common/animation.h"
+#include "codec/dec/dec_model.h"
+#include "codec/common/metrics.h"
+#include "codec/common/version.h"
 #include "io/file_util.h"
 #include "tools/glb_builder.h"
 

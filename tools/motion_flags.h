@@ -3,7 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
-#include "codec/enc_motion_analysis.h"
+#include "codec/enc/enc_motion_analysis.h"
 
 namespace mpca::tools {
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "codec/decode_animation.h"
+#include "codec/enc/decode_animation.h"
 #include "io/file_util.h"
 #include "io/obj.h"
 #include "io/obj_sequence.h"

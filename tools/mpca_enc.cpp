@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 #include "corpus/generator.h"
 #include "io/file_util.h"
 #include "io/input.h"

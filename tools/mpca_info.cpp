@@ -6,7 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 #include "io/file_util.h"
 #include "tools/file_report.h"
 #include "tools/tool_common.h"

@@ -12,10 +12,10 @@
 #include <set>
 #include <sstream>
 
-#include "codec/baselines/baselines.h"
-#include "codec/decode_animation.h"
-#include "codec/encoder.h"
-#include "codec/version.h"
+#include "codec/enc/baselines/baselines.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/encoder.h"
+#include "codec/common/version.h"
 #include "format/container_reader.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"

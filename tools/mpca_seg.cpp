@@ -9,9 +9,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "codec/enc_mesh_graph.h"
-#include "codec/enc_segment.h"
-#include "codec/partition_metrics.h"
+#include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_segment.h"
+#include "codec/enc/partition_metrics.h"
 #include "io/file_util.h"
 #include "io/input.h"
 #include "tools/mesh_export.h"

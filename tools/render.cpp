@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stb_image_write.h>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 #include "io/file_util.h"
 
 namespace mpca::tools {

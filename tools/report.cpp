@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "codec/metrics.h"
+#include "codec/common/metrics.h"
 
 namespace mpca::tools {
 namespace {

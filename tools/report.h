@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "codec/encoder.h"
+#include "codec/enc/encoder.h"
 
 namespace mpca::tools {
 

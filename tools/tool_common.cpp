@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 #include "io/file_util.h"
 
 namespace mpca::tools {

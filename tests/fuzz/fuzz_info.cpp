@@ -1,6 +1,6 @@
 // mpca-info's parser: walks chunks past bad CRCs, parses metadata, decodes,
 // and formats the report (JSON with invalid UTF-8 replaced, and text).
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 #include "tools/file_report.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

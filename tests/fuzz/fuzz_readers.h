@@ -9,7 +9,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "codec/animation.h"
+#include "codec/common/animation.h"
 
 namespace mpca::fuzz {
 

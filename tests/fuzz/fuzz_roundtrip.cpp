@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "codec/decode_animation.h"
-#include "codec/enc_topology.h"
-#include "codec/encoder.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
 #include "corpus/generator.h"
 
 namespace {

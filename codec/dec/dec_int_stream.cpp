@@ -1,0 +1,105 @@
+#include "codec/dec/dec_int_stream.h"
+
+#include <cmath>
+#include <zstd.h>
+
+#include "format/format_shared.h"
+
+namespace mpca::dec {
+namespace {
+
+struct Scratch {
+  Memory& memory;
+  void* p = nullptr;
+  ~Scratch() { memory.Free(p); }
+};
+
+int32_t Unzigzag(uint32_t z) { return int32_t((z >> 1) ^ (~(z & 1) + 1)); }
+
+// Where an array's parts lie, every size checked against the bytes and
+// the zstd frame's declared size, nothing allocated.
+struct Layout {
+  const uint8_t* steps = nullptr;  // runs little-endian floats
+  uint8_t predictor = 0, width = 0;
+  const uint8_t* packed = nullptr;
+  uint32_t packed_size = 0;
+};
+
+mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_length, Layout* l) {
+  uint32_t stored_runs = in.U32();
+  uint32_t stored_length = in.U32();
+  if (!in.ok()) return MPCA_ERROR_TRUNCATED;
+  if (stored_runs != runs || stored_length != run_length) return MPCA_ERROR_MALFORMED;
+  if (uint64_t(runs) * 4 > in.remaining()) return MPCA_ERROR_TRUNCATED;
+  l->steps = in.Take(size_t(runs) * 4);
+  l->predictor = in.U8();
+  l->width = in.U8();
+  l->packed_size = in.U32();
+  if (!in.ok()) return MPCA_ERROR_TRUNCATED;
+  if (l->predictor > format::kPredictLinear || l->width > format::kMaxStreamWidth || l->width == 3)
+    return MPCA_ERROR_MALFORMED;
+  l->packed = in.Take(l->packed_size);
+  if (!l->packed && l->packed_size) return MPCA_ERROR_TRUNCATED;
+  if (l->width == 0) return l->packed_size == 0 ? MPCA_OK : MPCA_ERROR_MALFORMED;
+  // The zstd frame must declare exactly count * width bytes; a declared size
+  // is also what stops a small frame from expanding into a memory bomb.
+  unsigned long long declared = ZSTD_getFrameContentSize(l->packed, l->packed_size);
+  if (declared == ZSTD_CONTENTSIZE_ERROR || declared == ZSTD_CONTENTSIZE_UNKNOWN)
+    return MPCA_ERROR_ENTROPY;
+  if (declared != uint64_t(runs) * run_length * l->width) return MPCA_ERROR_MALFORMED;
+  return MPCA_OK;
+}
+
+}  // namespace
+
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length) {
+  Layout layout;
+  return ReadLayout(in, runs, run_length, &layout);
+}
+
+mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
+                                 Memory& memory, float* out) {
+  Layout l;
+  if (mpca_status s = ReadLayout(in, runs, run_length, &l); s != MPCA_OK) return s;
+  const uint64_t count = uint64_t(runs) * run_length;
+  Scratch steps{memory};
+  float* step = memory.Array<float>(runs);
+  steps.p = step;
+  if (!step) return memory.status();
+  format::ByteReader step_in(l.steps, size_t(runs) * 4);
+  for (uint32_t r = 0; r < runs; ++r) {
+    step[r] = step_in.F32();
+    if (!std::isfinite(step[r]) || step[r] < 0) return MPCA_ERROR_MALFORMED;
+  }
+  if (l.width == 0) {
+    for (uint64_t i = 0; i < count; ++i) out[i] = 0.0f;
+    return MPCA_OK;
+  }
+  const uint8_t width = l.width, predictor = l.predictor;
+  const uint64_t raw_size = count * width;
+  Scratch planes{memory};
+  uint8_t* raw = memory.Array<uint8_t>(raw_size);
+  planes.p = raw;
+  if (!raw) return memory.status();
+  size_t got = ZSTD_decompress(raw, size_t(raw_size), l.packed, l.packed_size);
+  if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
+
+  for (uint32_t r = 0; r < runs; ++r) {
+    // Wrapping arithmetic: a hostile stream cannot overflow.
+    uint32_t previous = 0, before = 0;
+    for (uint32_t i = 0; i < run_length; ++i) {
+      uint64_t index = uint64_t(r) * run_length + i;
+      uint32_t z = 0;
+      for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
+      uint32_t value = uint32_t(Unzigzag(z));
+      if (predictor == format::kPredictDelta) value += previous;
+      else if (predictor == format::kPredictLinear) value += i >= 2 ? 2 * previous - before : previous;
+      before = previous;
+      previous = value;
+      out[index] = float(int32_t(value)) * step[r];
+    }
+  }
+  return MPCA_OK;
+}
+
+}  // namespace mpca::dec

@@ -1,0 +1,61 @@
+// The decoded, dequantized contents of an mpca file: what reconstruction
+// reads. A file is a set of parts (one, covering every vertex, in version
+// 1 files); each part has its own PCA. Layouts: mean[3n] and each basis
+// [3n] hold x y z per part vertex; coefficients[M][k]; alignment maps are
+// [M][12], the row-major 3x4 map [L | t] from aligned space to frame space.
+#pragma once
+#include <cstdint>
+
+#include "codec/dec/dec_memory.h"
+#include "format/container_reader.h"
+
+namespace mpca::dec {
+
+struct Part {
+  uint32_t vertex_count = 0, component_count = 0;
+  uint32_t shared_count = 0;         // vertices this part shares with another
+  uint32_t* vertices = nullptr;      // input vertex ids, distinct; nullptr = all, in order
+  float* weights = nullptr;          // blend weights normalised per vertex; nullptr = 1
+  float* mean = nullptr;
+  float* bases = nullptr;
+  float* coefficients = nullptr;
+  float* alignment = nullptr;        // the part's own maps, or nullptr
+  uint8_t flags = 0;                 // PART entry flags (own maps, similarity)
+  uint64_t stream_bytes = 0;         // bytes of this part's tables in the file
+};
+
+struct Model {
+  uint16_t version_major = 0, version_minor = 0;
+  uint32_t vertex_count = 0, frame_count = 0, triangle_count = 0, component_count = 0;
+  float fps = 0;
+  uint8_t method = 0;
+  bool aligned = false;              // a global alignment (ALGN) is present
+  uint8_t topology_coder = 0;
+
+  float* alignment = nullptr;        // global maps, nullptr when !aligned
+  uint32_t* triangles = nullptr;
+  Part* parts = nullptr;
+  uint32_t part_count = 0;
+};
+
+struct OpenOptions {
+  uint32_t max_vertices = 1u << 24;
+  uint32_t max_frames = 1u << 24;
+  bool verify_crc = true;  // false only in tests that exercise the payload parsers
+};
+
+// Parses and validates a whole file, filling `model` with arrays from
+// `memory`. On failure the arrays already allocated stay owned by `model`
+// and are released by FreeModel.
+mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& options,
+                      Memory& memory, Model* model);
+void FreeModel(Memory& memory, Model* model);
+
+// Frame `frame` into out + i * stride_floats (i < vertex_count, 3 floats
+// each). No allocation; the caller has checked `frame`.
+void ReconstructFrame(const Model& model, uint32_t frame, float* out, size_t stride_floats);
+// (1 - alpha) * frame0 + alpha * frame1, vertex by vertex; same contract.
+void ReconstructBetween(const Model& model, uint32_t frame0, uint32_t frame1, float alpha,
+                        float* out, size_t stride_floats);
+
+}  // namespace mpca::dec

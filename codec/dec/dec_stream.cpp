@@ -1,0 +1,317 @@
+// Opening a stream: walk the chunks, check the header against the limits,
+// then decode each table with sizes fixed by the header and the part table.
+#include <cmath>
+#include <initializer_list>
+
+#include "codec/dec/dec_int_stream.h"
+#include "codec/dec/dec_model.h"
+#include "codec/dec/dec_topology.h"
+#include "codec/common/similarity_map.h"
+#include "format/byte_reader.h"
+#include "format/format_shared.h"
+
+namespace mpca::dec {
+namespace {
+
+using format::ChunkView;
+
+enum Slot { kHead, kTopo, kAlign, kMean, kBases, kCoef, kParts, kPartAlign, kSlotCount };
+
+struct Chunks {
+  ChunkView slot[kSlotCount];
+  bool seen[kSlotCount] = {};
+};
+
+int SlotOf(uint32_t type) {
+  switch (type) {
+    case format::kChunkHeader: return kHead;
+    case format::kChunkTopology: return kTopo;
+    case format::kChunkAlignment: return kAlign;
+    case format::kChunkMean: return kMean;
+    case format::kChunkBases: return kBases;
+    case format::kChunkCoefficients: return kCoef;
+    case format::kChunkParts: return kParts;
+    case format::kChunkPartAlignment: return kPartAlign;
+    default: return -1;
+  }
+}
+
+mpca_status Collect(void* context, const ChunkView& chunk) {
+  Chunks& chunks = *static_cast<Chunks*>(context);
+  int slot = SlotOf(chunk.type);
+  if (slot >= 0) {
+    if (chunks.seen[slot]) return MPCA_ERROR_DUPLICATE_CHUNK;
+    chunks.seen[slot] = true;
+    chunks.slot[slot] = chunk;
+    return MPCA_OK;
+  }
+  if (chunk.type == format::kChunkEnd || chunk.type == format::kChunkMetadata) return MPCA_OK;
+  return (chunk.flags & format::kChunkFlagCritical) ? MPCA_ERROR_UNKNOWN_CRITICAL_CHUNK : MPCA_OK;
+}
+
+mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Model* m) {
+  if (chunk.length < format::kHeaderPayloadSize) return MPCA_ERROR_MALFORMED;
+  format::ByteReader in(chunk.payload, chunk.length);
+  m->vertex_count = in.U32();
+  m->frame_count = in.U32();
+  m->triangle_count = in.U32();
+  m->fps = in.F32();
+  m->method = in.U8();
+  uint8_t flags = in.U8();
+  in.U16();  // reserved
+  m->component_count = in.U32();
+  m->aligned = (flags & format::kHeaderFlagAligned) != 0;
+  // Later minor versions may append fields: the rest of the payload is ignored.
+  const uint8_t expected_method = m->version_major == 1 ? format::kMethodPca : format::kMethodParts;
+  if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
+  if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
+  if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
+  if (m->vertex_count > options.max_vertices || m->frame_count > options.max_frames)
+    return MPCA_ERROR_LIMIT_EXCEEDED;
+  return MPCA_OK;
+}
+
+// Interleaves planar runs (all x, then all y, then all z): the stream keeps
+// coordinates planar because each plane predicts better.
+void PlanarToInterleaved(const float* planar, uint32_t n, float* xyz) {
+  for (uint32_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) xyz[3 * i + c] = planar[uint64_t(c) * n + i];
+}
+
+// Version 2 part table: counts, then every part's vertex ids and blend
+// weights as two quantized arrays over all memberships.
+mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
+  format::ByteReader in(chunk.payload, chunk.length);
+  const uint32_t count = in.U32();
+  if (!in.ok()) return MPCA_ERROR_TRUNCATED;
+  if (count == 0 || count > m->vertex_count) return MPCA_ERROR_MALFORMED;
+  if (uint64_t(count) * 9 > in.remaining()) return MPCA_ERROR_TRUNCATED;
+  if (!(m->parts = memory.Array<Part>(count))) return memory.status();
+  for (uint32_t p = 0; p < count; ++p) m->parts[p] = Part();
+  m->part_count = count;
+  uint64_t memberships = 0, components = 0;
+  for (uint32_t p = 0; p < count; ++p) {
+    Part& part = m->parts[p];
+    part.vertex_count = in.U32();
+    part.component_count = in.U32();
+    part.flags = in.U8();
+    if (part.vertex_count == 0 || part.vertex_count > m->vertex_count ||
+        part.component_count > m->frame_count)
+      return MPCA_ERROR_MALFORMED;
+    memberships += part.vertex_count;
+    components += part.component_count;
+  }
+  if (components != m->component_count) return MPCA_ERROR_MALFORMED;
+  if (memberships > UINT32_MAX) return MPCA_ERROR_MALFORMED;
+  // Every vertex is in some part: fewer memberships than vertices is a
+  // forged count, refused before the per-vertex tables are allocated.
+  if (memberships < m->vertex_count) return MPCA_ERROR_MALFORMED;
+
+  mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  if (s != MPCA_OK) return s;
+  float* ids = memory.Array<float>(memberships);
+  float* weights = nullptr;
+  float* total = nullptr;
+  uint32_t* seen = nullptr;  // last part (+1) holding each vertex
+  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids) : memory.status();
+  if (s == MPCA_OK) s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  if (s == MPCA_OK) {
+    weights = memory.Array<float>(memberships);
+    total = memory.Array<float>(m->vertex_count);
+    seen = memory.Array<uint32_t>(m->vertex_count);
+    if (!weights || !total || !seen) s = memory.status();
+  }
+  if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights);
+  if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
+  // Ids below N and distinct within a part (in any order: encoders order
+  // them for prediction); weights positive; every vertex covered.
+  uint64_t at = 0;
+  for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v) total[v] = 0, seen[v] = 0;
+  for (uint32_t p = 0; s == MPCA_OK && p < count; ++p) {
+    Part& part = m->parts[p];
+    part.vertices = memory.Array<uint32_t>(part.vertex_count);
+    part.weights = memory.Array<float>(part.vertex_count);
+    if (!part.vertices || !part.weights) { s = memory.status(); break; }
+    for (uint32_t i = 0; i < part.vertex_count; ++i, ++at) {
+      const float id = ids[at], w = weights[at];
+      if (!(id >= 0 && id < float(m->vertex_count)) || id != std::floor(id) || seen[uint32_t(id)] == p + 1 ||
+          !(w > 0 && std::isfinite(w))) {
+        s = MPCA_ERROR_MALFORMED;
+        break;
+      }
+      seen[uint32_t(id)] = p + 1;
+      part.vertices[i] = uint32_t(id);
+      part.weights[i] = w;
+      total[part.vertices[i]] += w;
+    }
+  }
+  for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v)
+    if (!(total[v] > 0)) s = MPCA_ERROR_MALFORMED;
+  // Normalise, and count vertices that belong to more than one part.
+  if (s == MPCA_OK) {
+    for (uint32_t p = 0; p < count; ++p) {
+      Part& part = m->parts[p];
+      for (uint32_t i = 0; i < part.vertex_count; ++i) {
+        const uint32_t v = part.vertices[i];
+        if (part.weights[i] < total[v]) ++part.shared_count;
+        part.weights[i] /= total[v];
+      }
+    }
+  }
+  memory.Free(ids);
+  memory.Free(weights);
+  memory.Free(total);
+  memory.Free(seen);
+  return s;
+}
+
+// One part's mean, bases and coefficients, read from the three chunk readers.
+mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& bases_in,
+                             format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part) {
+  const uint32_t n = part->vertex_count, k = part->component_count;
+  const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
+  mpca_status s = CheckQuantizedArray(mean_in, 3, n);
+  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n);
+  if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames);
+  if (s != MPCA_OK) return s;
+  if (!(part->mean = memory.Array<float>(uint64_t(n) * 3))) return memory.status();
+  if (!(part->bases = memory.Array<float>(uint64_t(n) * 3 * k))) return memory.status();
+  if (!(part->coefficients = memory.Array<float>(uint64_t(frames) * k))) return memory.status();
+  float* planar = memory.Array<float>(uint64_t(n) * 3 * (k > 0 ? k : 1));
+  if (!planar) return memory.status();
+  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar);
+  if (s == MPCA_OK) PlanarToInterleaved(planar, n, part->mean);
+  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar);
+  if (s == MPCA_OK)
+    for (uint32_t j = 0; j < k; ++j)
+      PlanarToInterleaved(planar + uint64_t(j) * 3 * n, n, part->bases + uint64_t(j) * 3 * n);
+  memory.Free(planar);
+  if (s != MPCA_OK) return s;
+  // Stored per component over time (runs of M); used per frame.
+  float* by_component = memory.Array<float>(uint64_t(frames) * k);
+  if (!by_component) return memory.status();
+  s = DecodeQuantizedArray(coef_in, k, frames, memory, by_component);
+  if (s == MPCA_OK)
+    for (uint32_t j = 0; j < k; ++j)
+      for (uint32_t f = 0; f < frames; ++f)
+        part->coefficients[uint64_t(f) * k + j] = by_component[uint64_t(j) * frames + f];
+  memory.Free(by_component);
+  part->stream_bytes = mean_in.position() + bases_in.position() + coef_in.position() - before;
+  return s;
+}
+
+// Alignment maps for `frames` frames, stored per entry over time: twelve
+// affine entries, or seven similarity parameters expanded to matrices.
+mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, Memory& memory, float** out) {
+  const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
+  if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames); s != MPCA_OK) return s;
+  float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
+  if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries))) {
+    memory.Free(by_entry);
+    return memory.status();
+  }
+  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry);
+  if (s == MPCA_OK) {
+    for (uint32_t f = 0; f < frames; ++f) {
+      float* map = *out + uint64_t(f) * format::kAlignEntries;
+      if (similarity) {
+        double q[kSimilarityEntries];
+        for (int e = 0; e < kSimilarityEntries; ++e) q[e] = by_entry[uint64_t(e) * frames + f];
+        if (!(std::abs(q[6]) < 80)) { s = MPCA_ERROR_MALFORMED; break; }  // scale within e^+-80
+        SimilarityToMatrix(q, map);
+      } else {
+        for (int e = 0; e < format::kAlignEntries; ++e) map[e] = by_entry[uint64_t(e) * frames + f];
+      }
+    }
+  }
+  memory.Free(by_entry);
+  return s;
+}
+
+}  // namespace
+
+mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& options,
+                      Memory& memory, Model* m) {
+  Chunks chunks;
+  format::WalkOptions walk;
+  walk.verify_crc = options.verify_crc;
+  format::ContainerVersion version;
+  mpca_status s = format::WalkContainer(data, size, walk, &version, Collect, &chunks);
+  m->version_major = version.major;
+  m->version_minor = version.minor;
+  if (s != MPCA_OK) return s;
+  const bool parts = version.major >= 2;
+  for (int slot : {kHead, kTopo, kMean, kBases, kCoef})
+    if (!chunks.seen[slot]) return MPCA_ERROR_MISSING_CHUNK;
+  if (parts != chunks.seen[kParts]) return parts ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
+  if ((s = ParseHeader(chunks.slot[kHead], options, m)) != MPCA_OK) return s;
+  if (!parts && m->component_count > m->frame_count) return MPCA_ERROR_MALFORMED;
+  if (m->aligned != chunks.seen[kAlign])
+    return m->aligned ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
+
+  const uint32_t n = m->vertex_count, frames = m->frame_count;
+  // The triangle table is allocated only after Draco has decoded that many
+  // faces, so a header cannot make the decoder reserve memory on its own.
+  if ((s = DecodeTopology(chunks.slot[kTopo].payload, chunks.slot[kTopo].length, n,
+                          m->triangle_count, memory, &m->triangles, &m->topology_coder)) != MPCA_OK)
+    return s;
+  if (m->aligned) {
+    format::ByteReader in(chunks.slot[kAlign].payload, chunks.slot[kAlign].length);
+    if ((s = DecodeMaps(in, frames, false, memory, &m->alignment)) != MPCA_OK) return s;
+    if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;
+  }
+
+  if (parts) {
+    if ((s = ParsePartTable(chunks.slot[kParts], memory, m)) != MPCA_OK) return s;
+  } else {
+    if (!(m->parts = memory.Array<Part>(1))) return memory.status();
+    m->parts[0] = Part();
+    m->part_count = 1;
+    m->parts[0].vertex_count = n;
+    m->parts[0].component_count = m->component_count;
+  }
+  format::ByteReader mean_in(chunks.slot[kMean].payload, chunks.slot[kMean].length);
+  format::ByteReader bases_in(chunks.slot[kBases].payload, chunks.slot[kBases].length);
+  format::ByteReader coef_in(chunks.slot[kCoef].payload, chunks.slot[kCoef].length);
+  for (uint32_t p = 0; p < m->part_count; ++p)
+    if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p])) != MPCA_OK) return s;
+  if (mean_in.remaining() || bases_in.remaining() || coef_in.remaining()) return MPCA_ERROR_MALFORMED;
+
+  if (parts) {
+    // PALN holds one map array per part whose flag asks for it, in part order.
+    bool any = false;
+    for (uint32_t p = 0; p < m->part_count; ++p) any |= (m->parts[p].flags & format::kPartFlagAligned) != 0;
+    if (any != chunks.seen[kPartAlign]) return any ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
+    if (any) {
+      format::ByteReader in(chunks.slot[kPartAlign].payload, chunks.slot[kPartAlign].length);
+      for (uint32_t p = 0; p < m->part_count; ++p) {
+        if (!(m->parts[p].flags & format::kPartFlagAligned)) continue;
+        const size_t before = in.position();
+        const bool similarity = (m->parts[p].flags & format::kPartFlagSimilarity) != 0;
+        if ((s = DecodeMaps(in, frames, similarity, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
+        m->parts[p].stream_bytes += in.position() - before;
+      }
+      if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;
+    }
+  }
+  return MPCA_OK;
+}
+
+void FreeModel(Memory& memory, Model* m) {
+  for (uint32_t p = 0; m->parts && p < m->part_count; ++p) {
+    Part& part = m->parts[p];
+    for (void* array : {static_cast<void*>(part.vertices), static_cast<void*>(part.weights),
+                        static_cast<void*>(part.mean), static_cast<void*>(part.bases),
+                        static_cast<void*>(part.coefficients), static_cast<void*>(part.alignment)})
+      memory.Free(array);
+  }
+  memory.Free(m->parts);
+  memory.Free(m->alignment);
+  memory.Free(m->triangles);
+  m->parts = nullptr;
+  m->part_count = 0;
+  m->alignment = nullptr;
+  m->triangles = nullptr;
+}
+
+}  // namespace mpca::dec

@@ -1,0 +1,111 @@
+#include "codec/enc/enc_align.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace mpca::enc {
+namespace {
+
+Eigen::Vector3d Centroid(const float* p, uint32_t n) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (uint32_t i = 0; i < n; ++i) c += Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+  return c / double(n);
+}
+
+AffineMap Translation(const Eigen::Vector3d& t) {
+  AffineMap m = IdentityMap();
+  m[3] = t.x(); m[7] = t.y(); m[11] = t.z();
+  return m;
+}
+
+}  // namespace
+
+AffineMap IdentityMap() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}; }
+
+bool InvertMap(const AffineMap& m, AffineMap* inverse) {
+  Eigen::Matrix3d l;
+  l << m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10];
+  Eigen::Vector3d t(m[3], m[7], m[11]);
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(l);
+  if (!lu.isInvertible()) return false;
+  Eigen::Matrix3d li = lu.inverse();
+  Eigen::Vector3d ti = -li * t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) (*inverse)[size_t(4 * r + c)] = li(r, c);
+    (*inverse)[size_t(4 * r + 3)] = ti(r);
+  }
+  return true;
+}
+
+void ApplyMap(const AffineMap& m, const float* in, uint32_t n, double* out) {
+  for (uint32_t i = 0; i < n; ++i) {
+    const double x = in[3 * i], y = in[3 * i + 1], z = in[3 * i + 2];
+    for (int r = 0; r < 3; ++r)
+      out[3 * i + uint32_t(r)] = m[size_t(4 * r)] * x + m[size_t(4 * r + 1)] * y + m[size_t(4 * r + 2)] * z + m[size_t(4 * r + 3)];
+  }
+}
+
+std::vector<SimilarityParams> FitSimilarity(const Animation& a) {
+  const uint32_t n = a.vertex_count;
+  std::vector<SimilarityParams> params(a.frame_count);
+  const float* ref = a.Frame(0);
+  const Eigen::Vector3d c0 = Centroid(ref, n);
+  double ref_energy = 0;
+  for (uint32_t i = 0; i < n; ++i)
+    ref_energy += (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).squaredNorm();
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    const float* p = a.Frame(f);
+    const Eigen::Vector3d ck = Centroid(p, n);
+    Eigen::Matrix3d cross = Eigen::Matrix3d::Zero();
+    for (uint32_t i = 0; i < n; ++i)
+      cross += (Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]) - ck) *
+               (Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0).transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d d(1, 1, (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1);
+    const Eigen::Matrix3d r = svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
+    const double scale = ref_energy > 0 ? svd.singularValues().dot(d) / ref_energy : 1.0;
+    const Eigen::AngleAxisd rotation(r);
+    const Eigen::Vector3d v = rotation.angle() * rotation.axis();
+    params[f] = {v.x(), v.y(), v.z(), ck.x(), ck.y(), ck.z(), std::log(scale > 1e-12 ? scale : 1.0)};
+  }
+  return params;
+}
+
+std::vector<AffineMap> FitAlignment(const Animation& a) {
+  const uint32_t n = a.vertex_count;
+  std::vector<AffineMap> maps(a.frame_count);
+  const float* ref = a.Frame(0);
+  const Eigen::Vector3d c0 = Centroid(ref, n);
+  for (uint32_t f = 0; f < a.frame_count; ++f) {
+    const float* p = a.Frame(f);
+    const Eigen::Vector3d ck = Centroid(p, n);
+    // Normal equations of  min_T sum |T (p_i - ck) - (r_i - c0)|^2 + mu |L - I|^2 ;
+    // centring decouples the translation, and the small ridge towards the
+    // identity keeps planar or collinear frames (cloth at rest) well posed.
+    Eigen::Matrix3d ppt = Eigen::Matrix3d::Zero(), rpt = Eigen::Matrix3d::Zero();
+    for (uint32_t i = 0; i < n; ++i) {
+      Eigen::Vector3d u = Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]) - ck;
+      Eigen::Vector3d r = Eigen::Vector3d(ref[3 * i], ref[3 * i + 1], ref[3 * i + 2]) - c0;
+      ppt += u * u.transpose();
+      rpt += r * u.transpose();
+    }
+    const double mu = 1e-6 * ppt.trace() + 1e-300;
+    Eigen::Matrix3d l = (rpt + mu * Eigen::Matrix3d::Identity()) *
+                        (ppt + mu * Eigen::Matrix3d::Identity()).inverse();
+    // Aligned frame = L (p - ck); the decoder's map is its inverse.
+    AffineMap t = IdentityMap();
+    Eigen::Vector3d tt = -l * ck;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) t[size_t(4 * r + c)] = l(r, c);
+      t[size_t(4 * r + 3)] = tt(r);
+    }
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(l);
+    const auto& s = svd.singularValues();
+    const bool well_conditioned = std::isfinite(s(0)) && s(2) > 1e-3 * s(0) && l.determinant() > 0;
+    if (!well_conditioned || !InvertMap(t, &maps[f])) maps[f] = Translation(ck);
+  }
+  return maps;
+}
+
+}  // namespace mpca::enc

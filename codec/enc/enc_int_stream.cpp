@@ -1,0 +1,118 @@
+#include "codec/enc/enc_int_stream.h"
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <algorithm>
+#include <zstd.h>
+
+#include "format/format_shared.h"
+
+namespace mpca::enc {
+namespace {
+
+uint32_t Zigzag(int32_t v) { return (uint32_t(v) << 1) ^ uint32_t(v >> 31); }
+
+std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor) {
+  if (predictor == format::kPredictNone) return a.values;
+  std::vector<int32_t> r(a.values.size());
+  for (uint32_t run = 0; run < a.runs; ++run) {
+    uint32_t previous = 0, before = 0;  // wraps as the decoder does
+    for (uint32_t i = 0; i < a.run_length; ++i) {
+      size_t k = size_t(run) * a.run_length + i;
+      uint32_t prediction = previous;
+      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
+      r[k] = int32_t(uint32_t(a.values[k]) - prediction);
+      before = previous;
+      previous = uint32_t(a.values[k]);
+    }
+  }
+  return r;
+}
+
+std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_out, int level) {
+  uint32_t max_z = 0;
+  for (int32_t v : residuals) max_z = std::max(max_z, Zigzag(v));
+  const uint8_t width = max_z == 0 ? 0 : max_z < 0x100 ? 1 : max_z < 0x10000 ? 2 : 4;
+  *width_out = width;
+  if (width == 0) return {};
+  const size_t n = residuals.size();
+  std::vector<uint8_t> planes(n * width);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t z = Zigzag(residuals[i]);
+    for (uint8_t b = 0; b < width; ++b) planes[b * n + i] = uint8_t(z >> (8 * b));
+  }
+  std::vector<uint8_t> packed(ZSTD_compressBound(planes.size()));
+  size_t size = ZSTD_compress(packed.data(), packed.size(), planes.data(), planes.size(), level);
+  if (ZSTD_isError(size)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(size));
+  packed.resize(size);
+  return packed;
+}
+
+double Entropy(const std::vector<int32_t>& residuals) {
+  // Count runs of equal values in a sorted copy: O(n log n) with no table
+  // to clear, which matters for the many short arrays of the allocation.
+  std::vector<int32_t> sorted = residuals;
+  std::sort(sorted.begin(), sorted.end());
+  double bits = 0;
+  size_t symbols = 0;
+  const double n = double(sorted.size());
+  for (size_t i = 0; i < sorted.size();) {
+    size_t j = i + 1;
+    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+    const double count = double(j - i);
+    bits -= count * std::log2(count / n);
+    ++symbols;
+    i = j;
+  }
+  return bits + 16.0 * double(symbols);  // a rough price for the symbol table
+}
+
+}  // namespace
+
+int32_t QuantizeValue(double value, double step) {
+  if (!(step > 0)) return 0;
+  double q = std::nearbyint(value / step);
+  if (q > 2147483647.0) return INT32_MAX;
+  if (q < -2147483647.0) return -INT32_MAX;
+  return int32_t(q);
+}
+
+void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level) {
+  if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
+    throw std::logic_error("quantized array shape mismatch");
+  out.U32(a.runs);
+  out.U32(a.run_length);
+  for (float s : a.steps) out.F32(s);
+  // The two predictors of least estimated entropy are compressed at a fast
+  // level and the smaller wins (zstd's matches can reverse a small entropy
+  // difference); only the winner is compressed at `level`.
+  std::vector<std::pair<double, uint8_t>> ranked;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
+    ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
+  std::sort(ranked.begin(), ranked.end());
+  uint8_t best_predictor = ranked[0].second, best_width = 0;
+  size_t best_size = SIZE_MAX;
+  for (size_t r = 0; r < 2; ++r) {
+    uint8_t width = 0;
+    const size_t size = Pack(Residuals(a, ranked[r].second), &width, std::min(level, 3)).size();
+    if (size < best_size) {
+      best_size = size;
+      best_predictor = ranked[r].second;
+    }
+  }
+  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor), &best_width, level);
+  out.U8(best_predictor);
+  out.U8(best_width);
+  out.U32(uint32_t(best.size()));
+  out.Bytes(best);
+}
+
+double EstimateBits(const QuantizedArray& a) {
+  double bits = INFINITY;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
+    bits = std::min(bits, Entropy(Residuals(a, predictor)));
+  return bits;
+}
+
+}  // namespace mpca::enc

@@ -1,0 +1,560 @@
+// Per-part PCA encoder (the seed paper's second and third passes): the
+// mesh is decomposed by motion, border vertices are shared between parts
+// and blended by the decoder, and the parts' component counts are chosen
+// jointly for the least rate at the target error.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <system_error>
+#include <string>
+#include <thread>
+
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_allocation.h"
+#include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_parts.h"
+#include "codec/enc/enc_quantize.h"
+#include "codec/enc/enc_self_check.h"
+#include "codec/enc/enc_segment.h"
+#include "codec/enc/enc_stream.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
+
+namespace mpca {
+namespace {
+
+using namespace enc;
+
+constexpr double kAim = 0.95;
+constexpr int kMaxAttempts = 8;
+constexpr int kConvergenceAttempts = 12;  // finer-only rounds after kMaxAttempts
+constexpr int kMaxPartComponents = 96;
+
+struct PartData {
+  PartMembership membership;
+  Eigen::MatrixXd y;  // aligned, part-mean-removed, 3n x M
+  QuantizedArray mean;
+  GramPca pca;
+  Eigen::MatrixXd bases;  // unit, 3n x kmax
+  bool own_alignment = false;
+  bool similarity = false;   // own maps are similarities (7 parameters)
+  QuantizedArray alignment;  // the part's own maps
+  double amplification = 1;  // of its maps: aligned-space error -> frame-space error
+};
+
+// KG error over each part's own vertices, for the part table report.
+std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, const std::vector<PartData>& parts,
+                                    const std::vector<int>& k) {
+  std::vector<PartReport> out(parts.size());
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const auto& vs = parts[p].membership.vertices;
+    double err = 0, spread = 0;
+    for (uint32_t f = 0; f < a.frame_count; ++f) {
+      double c[3] = {0, 0, 0};
+      for (uint32_t v : vs)
+        for (int i = 0; i < 3; ++i) c[i] += a.Frame(f)[3 * v + uint32_t(i)];
+      for (double& x : c) x /= double(vs.size());
+      for (uint32_t v : vs)
+        for (int i = 0; i < 3; ++i) {
+          const double x = a.Frame(f)[3 * v + uint32_t(i)];
+          err += (x - d.Frame(f)[3 * v + uint32_t(i)]) * (x - d.Frame(f)[3 * v + uint32_t(i)]);
+          spread += (x - c[i]) * (x - c[i]);
+        }
+    }
+    out[p].vertices = uint32_t(vs.size());
+    out[p].shared = uint32_t(parts[p].membership.shared);
+    out[p].components = uint32_t(k[p]);
+    out[p].kg_percent = spread > 0 ? 100 * std::sqrt(err / spread) : 0;
+  }
+  return out;
+}
+
+// Fills `d` (whose membership is set) for PCA: the part's frames, aligned
+// by the global maps or by its own, less its quantized mean; its PCA and
+// bases. Steps come from budget shares, or from noise_step when > 0.
+PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, bool similarity,
+                        double budget, double noise_step, PartData* d) {
+  // One part holding the whole mesh may need every component (noise, long
+  // rich clips); parts of a decomposition are capped to bound the bases.
+  const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  const uint32_t np = uint32_t(d->membership.vertices.size());
+  const double share = budget * np / n;
+  d->own_alignment = own_alignment;
+  d->similarity = own_alignment && similarity;
+  if (own_alignment) {
+    const Animation sub = SubAnimation(a, d->membership.vertices);
+    Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step, similarity);
+    d->y = std::move(prepared.y);
+    d->alignment = std::move(prepared.alignment);
+    d->amplification = prepared.amplification;
+  } else {
+    d->y.resize(3 * Eigen::Index(np), m);
+    for (uint32_t i = 0; i < np; ++i) d->y.middleRows(3 * i, 3) = global.y.middleRows(3 * d->membership.vertices[i], 3);
+    d->alignment = QuantizedArray();
+    d->amplification = global.amplification;
+  }
+  d->mean = RemoveMean(d->y, share, noise_step);
+  d->pca = ComputeGramPca(d->y);
+  const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
+  d->bases = SpatialBases(d->y, d->pca, kmax);
+  PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
+                  d->amplification};
+  // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
+  const double map_values = own_alignment ? double(d->alignment.runs) * m : 0;
+  if (noise_step > 0) c.fixed_distortion = (3.0 * np + map_values) * noise_step * noise_step / 12;
+  return c;
+}
+
+// Parts of one decomposition with their PCAs under one global alignment
+// (none or affine), and the allocation that ranks it.
+struct Layout {
+  Segmentation seg;
+  std::string description;  // how the decomposition was made, for the file's metadata
+  bool aligned = false;  // global affine maps
+  Prepared global;
+  std::vector<PartData> parts;
+  std::vector<PartCandidate> candidates;
+  Allocation alloc;
+  double bits = INFINITY;  // estimated: allocation, global maps, part table
+};
+
+// Bits of the part table, estimated: an id and a weight per membership,
+// the ids of each part ascending (about two bits once delta-coded), a
+// shared vertex's id and weight about sixteen.
+double PartTableBits(const std::vector<PartData>& parts, uint32_t n) {
+  double memberships = 0;
+  for (const PartData& d : parts) memberships += double(d.membership.vertices.size());
+  return 2.0 * n + 16.0 * std::max(0.0, memberships - n) + 72.0 * double(parts.size());
+}
+
+Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg, bool aligned, const EncodeOptions& o,
+                   double budget) {
+  Layout l;
+  l.seg = std::move(seg);
+  l.aligned = aligned;
+  l.global = Prepare(a, aligned, budget, /*remove_mean=*/false);
+  std::vector<PartMembership> memberships = BuildMemberships(graph, l.seg.part_of_group, l.seg.part_count, o.overlap);
+  l.parts.resize(l.seg.part_count);
+  l.candidates.resize(l.seg.part_count);
+  const bool own_similarity = o.align == Alignment::kSimilarity;
+  for (uint32_t p = 0; p < l.seg.part_count; ++p) {
+    l.parts[p].membership = std::move(memberships[p]);
+    l.candidates[p] = BuildPart(a, l.global, own_similarity, own_similarity, budget, 0, &l.parts[p]);
+  }
+  l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
+  l.bits = l.alloc.bits + (aligned ? EstimateBits(l.global.alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
+  return l;
+}
+
+// The decompositions tried: the thresholds as given, and (when adaptive)
+// grow thresholds at quantiles of each subset's own similarities with a
+// smaller fragment size, which split connected meshes whose similarities
+// all exceed a fixed threshold (spec/decomposition.md, "Choices by rate").
+std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
+  std::vector<MotionOptions> settings = {given};
+  if (!given.adaptive) return settings;
+  for (double q : {0.3, 0.5}) {
+    MotionOptions s = given;
+    s.grow_quantile = q;
+    s.min_part_fraction = std::min(given.min_part_fraction, 0.02);
+    settings.push_back(s);
+  }
+  return settings;
+}
+
+// Runs f(i) for i in [0, count) on up to `threads` threads; results must
+// not depend on the order (each i writes only its own slot).
+template <class F>
+void ParallelFor(size_t count, int threads, F f) {
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  const size_t workers = std::min(count, size_t(threads));
+  if (workers <= 1) {
+    for (size_t i = 0; i < count; ++i) f(i);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> errors(workers);
+  auto work = [&](size_t w) {
+    try {
+      for (size_t i; (i = next++) < count;) f(i);
+    } catch (...) {
+      errors[w] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  // The calling thread is worker 0; if a thread cannot be started, the
+  // ones that did (and this one) take its share.
+  for (size_t w = 1; w < workers; ++w) {
+    try {
+      pool.emplace_back(work, w);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work(0);
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+                          double budget);
+
+}  // namespace
+
+EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
+  Validate(a);
+  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  double denominator = KgDenominator(a);
+  if (!(denominator > 0)) denominator = 1e-12 * n * m;
+  const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
+
+  say("analysing motion");
+  const MeshGraph graph = BuildWeldedGraph(a);
+  const std::vector<MotionOptions> settings = SegmentationSettings(o.motion);
+  std::vector<Segmentation> segs(settings.size());
+  auto describe = [&](const MotionOptions& s) {
+    char text[160];
+    if (s.grow_quantile > 0)
+      std::snprintf(text, sizeof text, "region growing, threshold at the %g quantile of similarity, fragments under %g",
+                    s.grow_quantile, s.min_part_fraction);
+    else
+      std::snprintf(text, sizeof text, "region growing, threshold %g, fragments under %g", s.grow_threshold,
+                    s.min_part_fraction);
+    return std::string(text) + (o.passes >= 3 ? ", three passes" : ", two passes");
+  };
+  ParallelFor(settings.size(), o.threads, [&](size_t i) { segs[i] = Segment(a, graph, settings[i], o.passes); });
+  // Settings that give the same decomposition are scored once.
+  std::vector<size_t> distinct;
+  for (size_t i = 0; i < segs.size(); ++i) {
+    bool seen = segs[i].part_count <= 1;
+    for (size_t j : distinct) seen |= segs[j].part_of_group == segs[i].part_of_group;
+    if (!seen) distinct.push_back(i);
+  }
+  if (distinct.empty()) {
+    say("one part: single-pass PCA");
+    return EncodePca(a, o);
+  }
+  // The global alignment is chosen on the first decomposition, then every
+  // decomposition is scored under it.
+  const bool may_align = m > 1 && o.align != Alignment::kNone && o.align != Alignment::kSimilarity;
+  std::vector<bool> globals;
+  if (!may_align) globals = {false};
+  else if (o.align == Alignment::kAffine) globals = {true};
+  else globals = {false, true};
+  say("scoring " + std::to_string(distinct.size()) + " decompositions");
+  std::vector<Layout> first(globals.size());
+  ParallelFor(globals.size(), o.threads, [&](size_t i) {
+    try {
+      first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], o, budget);
+    } catch (const Error&) {
+      if (!globals[i] || globals.size() == 1) throw;  // affine maps singular once quantized: not a candidate
+    }
+  });
+  const size_t g = globals.size() == 2 && !(first[1].bits >= first[0].bits) ? 1 : 0;
+  const bool aligned = globals[g];
+  std::vector<Layout> layouts(distinct.size());
+  layouts[0] = std::move(first[g]);
+  layouts[0].description = describe(settings[distinct[0]]);
+  ParallelFor(distinct.size() - 1, o.threads,
+              [&](size_t i) {
+                try {
+                  layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, o, budget);
+                } catch (const Error&) {
+                  return;  // maps singular once quantized: not a candidate (bits stay infinite)
+                }
+                layouts[i + 1].description = describe(settings[distinct[i + 1]]);
+              });
+  size_t chosen = 0;
+  for (size_t i = 1; i < layouts.size(); ++i)
+    if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  // Parts cannot reach the target when their components run out (noise:
+  // every part needs more than it may have): single-pass PCA can.
+  if (!layouts[chosen].alloc.feasible) {
+    say("parts cannot reach the target: single-pass PCA");
+    return EncodePca(a, o);
+  }
+  try {
+    return EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget);
+  } catch (const Error&) {
+    // A part's maps turned singular when requantized finer: the
+    // single-pass file has no part maps to lose.
+    say("part maps singular once quantized: single-pass PCA");
+    return EncodePca(a, o);
+  }
+}
+
+EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o) {
+  Validate(a);
+  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  double denominator = KgDenominator(a);
+  if (!(denominator > 0)) denominator = 1e-12 * n * m;
+  const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
+  const MeshGraph graph = BuildWeldedGraph(a);
+  Segmentation one;
+  one.part_count = 1;
+  one.part_of_group.assign(graph.group_count(), 0);
+  EncodeOptions single = o;
+  single.align = m > 1 ? Alignment::kSimilarity : Alignment::kNone;
+  Layout layout = BuildLayout(a, graph, std::move(one), false, single, budget);
+  layout.description = "one part with its own similarity maps";
+  return EncodeLayout(a, single, graph, std::move(layout), budget);
+}
+
+namespace {
+
+EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+                          double budget) {
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  const Segmentation& seg = layout.seg;
+  const bool aligned = layout.aligned;
+  Prepared& global = layout.global;
+  std::vector<PartData>& parts = layout.parts;
+  std::vector<PartCandidate>& candidates = layout.candidates;
+  Allocation& alloc = layout.alloc;
+  say("coding connectivity (" + std::to_string(a.triangle_count()) + " triangles)");
+  TopologyChoice topology = EncodeTopology(a.triangles, n);
+  say(std::to_string(seg.part_count) + " parts: PCA per part");
+  double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare);
+
+  // A part's own maps can make a rigid part nearly static; they are kept
+  // where the estimated rate, maps included, beats what the part has now
+  // (the global maps, or none).
+  const bool forced_similarity = o.align == Alignment::kSimilarity;
+  if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
+    say("trying per-part maps");
+    int switched = 0;
+    // The global maps are paid once by the parts that use them: each such
+    // part is charged its share, so the last users of the global maps see
+    // their whole cost. Passes repeat while parts switch.
+    const double global_bits = aligned ? EstimateBits(global.alignment) : 0;
+    for (int pass = 0; pass < 4; ++pass) {
+      int users = 0;
+      for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
+      if (users == 0) break;
+      std::vector<uint32_t> todo;
+      for (uint32_t p = 0; p < seg.part_count; ++p)
+        if (!parts[p].own_alignment) todo.push_back(p);
+      // Each part's trial is independent of the others'.
+      std::vector<PartData> trial(todo.size());
+      std::vector<PartCandidate> trial_candidate(todo.size());
+      std::vector<char> take(todo.size(), 0);
+      ParallelFor(todo.size(), o.threads, [&](size_t t) {
+        const uint32_t p = todo[t];
+        const int k = alloc.k[p];
+        const double np = double(parts[p].membership.vertices.size());
+        const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
+        const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
+        double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
+        // Own maps, affine (12 values a frame) or similarity (7): a rigid
+        // part needs no more than a similarity.
+        for (bool similarity : {false, true}) {
+          PartData own;
+          own.membership = parts[p].membership;
+          PartCandidate own_candidate;
+          try {
+            own_candidate = BuildPart(a, global, true, similarity, budget, 0, &own);
+          } catch (const Error&) {
+            continue;  // maps of this part are singular once quantized: it keeps what it has
+          }
+          Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
+          if (theirs.feasible && theirs.bits < best_bits) {
+            best_bits = theirs.bits;
+            trial[t] = std::move(own);
+            trial_candidate[t] = own_candidate;
+            take[t] = 1;
+          }
+        }
+      });
+      int switched_now = 0;
+      for (size_t t = 0; t < todo.size(); ++t) {
+        if (!take[t]) continue;
+        const uint32_t p = todo[t];
+        parts[p] = std::move(trial[t]);
+        candidates[p] = trial_candidate[t];
+        candidates[p].pca = &parts[p].pca;
+        candidates[p].bases = &parts[p].bases;
+        ++switched_now;
+      }
+      switched += switched_now;
+      if (switched_now == 0) break;
+    }
+    if (switched) alloc = AllocateComponents(candidates, m, pca_budget);
+  }
+
+  // Now that the bases' step is known, maps and means are quantized again
+  // by the equal-slope rule instead of fixed shares: a rigid part (k = 0)
+  // spends its error on its maps rather than on nothing.
+  double noise_step = 0;
+  int requantized = 0;
+  auto requantize = [&](double step) {
+    say("requantizing maps and means");
+    noise_step = step;
+    ++requantized;
+    if (aligned) global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
+    ParallelFor(seg.part_count, o.threads, [&](size_t p) {
+      candidates[p] = BuildPart(a, global, parts[p].own_alignment, parts[p].similarity, budget, noise_step, &parts[p]);
+    });
+  };
+  requantize(alloc.delta);
+  pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
+  alloc = AllocateComponents(candidates, m, pca_budget);
+
+  bool any_global = false;
+  for (const PartData& d : parts) any_global |= !d.own_alignment;
+
+  StreamContents contents;
+  contents.vertex_count = n;
+  contents.frame_count = m;
+  contents.triangle_count = uint32_t(a.triangle_count());
+  contents.fps = float(a.fps);
+  contents.aligned = aligned && any_global;
+  contents.topology = topology.payload;
+  contents.alignment = global.alignment;
+  contents.multipart = true;
+  contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.parts.resize(seg.part_count);
+  for (uint32_t p = 0; p < seg.part_count; ++p) {
+    contents.parts[p].vertices = parts[p].membership.vertices;
+    contents.parts[p].weights = parts[p].membership.weights;
+    contents.parts[p].own_alignment = parts[p].own_alignment;
+    contents.parts[p].similarity = parts[p].similarity;
+  }
+  contents.metadata = EncoderMetadata(o.source_name, o.target_error);
+  contents.metadata.push_back({"decomposition", layout.description});
+  int own_similarity = 0, own_affine = 0;
+  for (const PartData& d : parts) {
+    own_similarity += d.own_alignment && d.similarity ? 1 : 0;
+    own_affine += d.own_alignment && !d.similarity ? 1 : 0;
+  }
+  contents.metadata.push_back({"alignment", std::string(contents.aligned ? "affine" : "none") + " for the mesh; of " +
+                                                std::to_string(parts.size()) + " parts, " +
+                                                std::to_string(own_similarity) + " with their own similarity maps, " +
+                                                std::to_string(own_affine) + " with their own affine maps"});
+
+  EncodeResult best, last;
+  StreamContents best_contents;
+  double delta = alloc.delta;
+  for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
+    say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
+    uint32_t total_k = 0;
+    contents.alignment = global.alignment;
+    for (uint32_t p = 0; p < seg.part_count; ++p) {
+      contents.parts[p].mean = parts[p].mean;
+      contents.parts[p].alignment = parts[p].alignment;
+      const int k = alloc.k[p];
+      Eigen::MatrixXd uq;
+      contents.parts[p].component_count = uint32_t(k);
+      contents.parts[p].bases = QuantizeBases(parts[p].bases.leftCols(k), parts[p].pca, k, delta, &uq);
+      contents.parts[p].coefficients = QuantizeCoefficients(FitCoefficients(uq, parts[p].y), delta);
+      total_k += uint32_t(k);
+    }
+    last = EncodeResult();
+    last.method = Method::kMotion;
+    last.bytes = WriteStream(contents);
+    last.components = total_k;
+    last.aligned = contents.aligned;
+    for (const PartData& d : parts) last.aligned |= d.own_alignment;
+    last.attempts = attempt;
+    last.topology_bytes = topology.payload.size();
+    last.topology_coder = topology.coder;
+    const Animation decoded = SelfCheck(a, o.target_error, &last);
+    if (last.target_met && (best.bytes.empty() || last.bytes.size() < best.bytes.size())) {
+      best = last;
+      best_contents = contents;
+      best.parts = ReportParts(a, decoded, parts, alloc.k);
+    }
+    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (attempt >= kMaxAttempts && !best.bytes.empty()) break;  // the smallest file that met stands
+    if (attempt >= kMaxAttempts) {
+      // Convergence (no file has met the target in kMaxAttempts rounds):
+      // every part keeps all the components it may have (up to
+      // kMaxPartComponents), maps and means go finer with the step, and the
+      // step halves each round.
+      delta *= 0.5;
+      if (attempt % 3 == 0) {
+        try {
+          requantize(delta);  // redoes the PCAs: kmax may change
+        } catch (const Error&) {
+          break;  // finer maps turn singular: nothing finer to try
+        }
+      }
+      for (uint32_t p = 0; p < seg.part_count; ++p) alloc.k[p] = candidates[p].kmax;
+      continue;
+    }
+    // Truncation and quantization noise were both planned against the
+    // allocation budget, so the error scales with it: rescale and re-allocate.
+    const double ratio = o.target_error / std::max(last.error.kg_percent, 1e-12);
+    pca_budget *= std::clamp(kAim * ratio * ratio, 0.25, 4.0);
+    alloc = AllocateComponents(candidates, m, pca_budget);
+    // Maps and means follow the bases' step when it has moved far (they
+    // carry all the error of rigid parts); each rebuild redoes the PCAs.
+    if (requantized < 3 && std::abs(alloc.delta / noise_step - 1) > 0.3) {
+      requantize(alloc.delta);
+      alloc = AllocateComponents(candidates, m, pca_budget);
+    }
+    delta = alloc.delta;
+  }
+  if (best.bytes.empty()) {
+    best = last;
+    best_contents = contents;
+  }
+  best.attempts = last.attempts;
+  std::string errors;
+  char text[32];
+  for (const auto& part : best.parts) {
+    std::snprintf(text, sizeof text, "%s%.4f", errors.empty() ? "" : ",", part.kg_percent);
+    errors += text;
+  }
+  if (!errors.empty()) best_contents.metadata.push_back({"part_kg_percent", errors});
+  say("compressing at zstd level " + std::to_string(o.zstd_level));
+  best_contents.zstd_level = o.zstd_level;
+  best.bytes = WriteStream(best_contents);
+  return best;
+}
+
+}  // namespace
+
+// A file that meets the target always beats one that misses; then the
+// smaller one wins.
+static bool Better(const EncodeResult& x, const EncodeResult& y) {
+  if (x.target_met != y.target_met) return x.target_met;
+  if (!x.target_met) return x.error.kg_percent < y.error.kg_percent;
+  return x.bytes.size() < y.bytes.size();
+}
+
+EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
+  // A fixed K is a single-pass notion: parts choose their own k.
+  if (o.method == Method::kPca || o.bases > 0) return EncodePca(a, o);
+  // Where the decomposition does not pay, the single-pass file is kept; the
+  // two encoders are independent and run side by side.
+  EncodeResult results[2];
+  if (o.threads == 1) {
+    results[0] = EncodeMotion(a, o);
+    if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
+    results[1] = EncodePca(a, o);
+  } else {
+    // Each side gets half the threads; progress messages are serialized.
+    EncodeOptions side = o;
+    const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    side.threads = std::max(1, threads / 2);
+    std::mutex said;
+    if (o.progress)
+      side.progress = [&](const std::string& s) {
+        std::lock_guard<std::mutex> lock(said);
+        o.progress(s);
+      };
+    ParallelFor(2, threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, side) : EncodePca(a, side); });
+  }
+  return Better(results[0], results[1]) ? results[0] : results[1];
+}
+
+}  // namespace mpca

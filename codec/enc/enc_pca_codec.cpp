@@ -1,0 +1,270 @@
+// Single-pass PCA encoder (Alexa & Mueller 2000) with error-driven
+// quantization. The derivation of every step size is in
+// spec/quantization.md; in short, a total squared-error budget
+// D = (target/100)^2 ||A - E(A)||^2 is shared by truncation and by uniform
+// quantizers whose steps are set for equal distortion per bit.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_align.h"
+#include "codec/enc/enc_pca.h"
+#include "codec/enc/enc_quantize.h"
+#include "codec/enc/enc_self_check.h"
+#include "codec/enc/enc_stream.h"
+#include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
+#include "format/format_shared.h"
+
+namespace mpca {
+namespace {
+
+using namespace enc;
+
+// Aim slightly under the target so one refinement round usually suffices.
+constexpr double kAim = 0.95;
+constexpr int kMaxAttempts = 8;
+// Rounds after kMaxAttempts that only make the file finer (section
+// "Refinement" of spec/quantization.md): enough to halve the step 16 times.
+constexpr int kConvergenceAttempts = 16;
+// A second alignment is encoded for real when its estimate is within this
+// factor of the best one; estimates rank candidates, files decide.
+constexpr double kConfirmMargin = 1.15;
+
+struct ComponentChoice {
+  int k = 0;
+  double bits = 0;  // estimated bits of bases and coefficients at k
+};
+
+// The K with the least estimated bits at the budget, or, when `fixed` > 0,
+// the estimated bits of exactly that K (so that plans with K forced are
+// still ranked by their whole size).
+ComponentChoice ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& pca, double budget, uint32_t n,
+                                 uint32_t m, int fixed = 0) {
+  const int rank = pca.rank;
+  int lo = 0;
+  while (lo < rank && pca.Residual(lo) > 0.9 * budget) ++lo;
+  int hi = lo;
+  while (hi < rank && pca.Residual(hi) > 0.25 * budget) ++hi;
+  if (fixed > 0) lo = hi = std::min(fixed, rank);
+  // Sample up to 8 K in [lo, hi] and keep the cheapest by estimated bits.
+  Eigen::MatrixXd u = enc::SpatialBases(y, pca, hi);
+  // Coefficients of the exact PCA: sigma_j v_j, no product with Y needed.
+  Eigen::MatrixXd coeff = (pca.time.leftCols(hi) * pca.energy.head(hi).cwiseSqrt().asDiagonal()).transpose();
+  ComponentChoice best{lo, INFINITY};
+  const int samples = std::min(8, hi - lo + 1);
+  for (int s = 0; s < samples; ++s) {
+    int k = lo + int(std::lround(double(s) * (hi - lo) / std::max(1, samples - 1)));
+    double delta = StepFor(budget, pca.Residual(k), k, n, m);
+    if (k > 0 && delta == 0) continue;
+    double bits = k == 0 ? 0
+                         : enc::EstimateBits(QuantizeBases(u.leftCols(k), pca, k, delta, nullptr)) +
+                               enc::EstimateBits(QuantizeCoefficients(coeff.topRows(k), delta));
+    if (bits < best.bits) best = {k, bits};
+  }
+  if (!std::isfinite(best.bits)) best.bits = 0;
+  return best;
+}
+
+// One way of coding the sequence with a single PCA: its alignment, its
+// prepared data and PCA, the K and step the refinement starts from, and
+// the estimated size that ranks it against the other alignments.
+struct SinglePassPlan {
+  bool aligned = false;
+  Prepared prepared;
+  enc::GramPca pca;
+  int k = 0;
+  double delta = 0;
+  double estimated_bits = 0;
+};
+
+SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, double budget) {
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  SinglePassPlan plan;
+  plan.aligned = aligned;
+  plan.prepared = Prepare(a, aligned, budget);
+  plan.pca = enc::ComputeGramPca(plan.prepared.y);
+  // The PCA works in aligned space; errors there grow by the decoder's maps.
+  const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
+  const ComponentChoice choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m, o.bases);
+  plan.k = choice.k;
+  plan.delta = StepFor(pca_budget, plan.pca.Residual(plan.k), plan.k, n, m);
+  if (plan.k > 0 && plan.delta == 0)
+    plan.delta = StepFor(pca_budget + plan.pca.Residual(plan.k), plan.pca.Residual(plan.k), plan.k, n, m);
+  plan.estimated_bits = choice.bits + enc::EstimateBits(plan.prepared.mean) +
+                        (aligned ? enc::EstimateBits(plan.prepared.alignment) : 0);
+  return plan;
+}
+
+struct Encoded {
+  EncodeResult result;
+  enc::StreamContents contents;
+};
+
+// Encodes, decodes and measures until the target holds. The first rounds
+// move the step and K by the error model; when those do not land (the
+// maps or the mean carry too much error, or the model is off), the maps
+// and mean are requantized finer, K may grow to the full rank and the step
+// keeps halving, so a file that meets the target is found for every valid
+// input unless K is forced too small.
+Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, double budget, double denominator,
+               const enc::TopologyChoice& topology) {
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  enc::StreamContents contents;
+  contents.vertex_count = n;
+  contents.frame_count = m;
+  contents.triangle_count = uint32_t(a.triangle_count());
+  contents.fps = float(a.fps);
+  contents.aligned = plan.aligned;
+  contents.topology = topology.payload;
+  contents.parts.resize(1);
+  // The search compares candidates at a fast zstd level; the error does not
+  // depend on it, and only the chosen candidate is compressed at full level.
+  contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.metadata = enc::EncoderMetadata(o.source_name, o.target_error);
+  contents.metadata.push_back({"decomposition", "none (single-pass PCA)"});
+  contents.metadata.push_back({"alignment", plan.aligned ? "affine" : "none"});
+
+  Encoded best;
+  EncodeResult last;
+  Eigen::MatrixXd u;
+  int u_k = -1;
+  int k = plan.k;
+  double delta = plan.delta;
+  double table_budget = budget;  // what the maps' and mean's steps are derived from
+  for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
+    say("quantizing K=" + std::to_string(k) + " (attempt " + std::to_string(attempt) + ")");
+    const enc::Prepared& p = plan.prepared;
+    contents.alignment = p.alignment;
+    enc::PartStream& part = contents.parts[0];
+    part.mean = p.mean;
+    if (u_k != k) { u = enc::SpatialBases(p.y, plan.pca, k); u_k = k; }
+    Eigen::MatrixXd uq;
+    part.component_count = uint32_t(k);
+    part.bases = QuantizeBases(u, plan.pca, k, delta, &uq);
+    // Closed loop: coefficients are fitted to the quantized bases, which
+    // absorbs most of the bases' quantization error.
+    Eigen::MatrixXd coeff = enc::FitCoefficients(uq, p.y);
+    part.coefficients = QuantizeCoefficients(coeff, delta);
+    last = EncodeResult();
+    last.bytes = enc::WriteStream(contents);
+    last.components = uint32_t(k);
+    last.aligned = plan.aligned;
+    last.attempts = attempt;
+    last.topology_bytes = topology.payload.size();
+    last.topology_coder = topology.coder;
+    SelfCheck(a, o.target_error, &last);
+    if (last.target_met && (best.result.bytes.empty() || last.bytes.size() < best.result.bytes.size())) {
+      best.result = last;
+      best.contents = contents;
+    }
+    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (attempt >= kMaxAttempts && !best.result.bytes.empty()) break;  // the smallest file that met stands
+    const double measured = (last.error.kg_percent / 100) * (last.error.kg_percent / 100) * denominator;
+    const double truncation = plan.pca.Residual(k) * p.amplification;
+    if (attempt >= kMaxAttempts) {
+      // Convergence: finer maps and mean when they may hold the error,
+      // then more components, then a finer step.
+      if (attempt % 3 == 0) {
+        table_budget *= 1.0 / 16;
+        say("requantizing maps and mean finer");
+        try {
+          plan.prepared = Prepare(a, plan.aligned, table_budget);
+        } catch (const Error&) {
+          break;  // finer maps turn singular: what was found stands
+        }
+        plan.pca = enc::ComputeGramPca(plan.prepared.y);
+        u_k = -1;
+        k = std::min(k, plan.pca.rank);
+      } else if (!o.bases && k < plan.pca.rank && truncation > 0.25 * budget) {
+        k = std::min(plan.pca.rank, k + std::max(1, k / 4));
+      }
+      delta *= 0.5;
+      continue;
+    }
+    // Model the measured error as truncation + q * delta^2 and solve for the
+    // step that lands at kAim of the target; grow K when truncation alone
+    // would use the budget.
+    const double room = kAim * budget - truncation;
+    if (delta > 0 && measured > truncation && room > 0.1 * kAim * budget) {
+      delta *= std::sqrt(room / (measured - truncation));
+    } else if (!o.bases && k < plan.pca.rank) {
+      k = std::min(plan.pca.rank, k + std::max(1, k / 8));
+      delta = StepFor(kAim * budget * (1 - kAlignShare - kMeanShare) / p.amplification, plan.pca.Residual(k), k, n, m);
+    } else if (delta > 0) {
+      delta *= 0.5;
+    }
+  }
+  if (best.result.bytes.empty()) {  // every round missed: the last is the finest
+    best.result = last;
+    best.contents = contents;
+  }
+  best.result.attempts = last.attempts;
+  return best;
+}
+
+}  // namespace
+
+EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
+  Validate(a);
+  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  if (o.bases < 0) throw Error("--bases must be positive");
+  if (o.align == Alignment::kSimilarity) {
+    if (o.bases) throw Error("--bases fixes a single-pass K; with --align similarity the file has one part: drop one");
+    return EncodeSinglePartWithMaps(a, o);
+  }
+  auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
+  const uint32_t n = a.vertex_count, m = a.frame_count;
+  double denominator = KgDenominator(a);
+  const double target_sq = (o.target_error / 100) * (o.target_error / 100);
+  // A one-point "mesh" has no spatial spread: fall back to the bbox scale so
+  // the budget is not zero.
+  if (!(denominator > 0)) denominator = 1e-12 * n * m;
+  const double budget = target_sq * denominator;
+
+  say("coding connectivity (" + std::to_string(a.triangle_count()) + " triangles)");
+  enc::TopologyChoice topology = enc::EncodeTopology(a.triangles, n);
+
+  // Alignment by estimated rate: the affine fit removes global motion but
+  // turns in-place deformation (cloth, water) into extra rank, so both are
+  // planned and ranked; when the estimates are close, both are encoded.
+  std::vector<bool> alignments;
+  if (m < 2 || o.align == Alignment::kNone) alignments = {false};
+  else if (o.align == Alignment::kAffine) alignments = {true};
+  else alignments = {false, true};
+  std::vector<SinglePassPlan> plans;
+  for (bool aligned : alignments) {
+    say(std::string(aligned ? "planning with affine alignment" : "planning without alignment") + ": PCA of " +
+        std::to_string(3 * size_t(n)) + " x " + std::to_string(m));
+    try {
+      plans.push_back(Plan(a, o, aligned, budget));
+    } catch (const Error&) {
+      if (!aligned || alignments.size() == 1) throw;  // affine maps singular once quantized: not a candidate
+    }
+  }
+  std::sort(plans.begin(), plans.end(),
+            [](const SinglePassPlan& x, const SinglePassPlan& y) { return x.estimated_bits < y.estimated_bits; });
+  Encoded best;
+  for (size_t i = 0; i < plans.size(); ++i) {
+    if (i > 0 && plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits && best.result.target_met) break;
+    Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
+    // A file that meets beats one that misses; of two that meet, the
+    // smaller; of two that miss, the one nearer the target.
+    const EncodeResult& x = e.result;
+    const EncodeResult& y = best.result;
+    const bool better = y.bytes.empty() || (x.target_met != y.target_met ? x.target_met
+                                            : x.target_met                ? x.bytes.size() < y.bytes.size()
+                                                                          : x.error.kg_percent < y.error.kg_percent);
+    if (better) best = std::move(e);
+  }
+  if (o.zstd_level != best.contents.zstd_level) {
+    say("compressing at zstd level " + std::to_string(o.zstd_level));
+    best.contents.zstd_level = o.zstd_level;
+    best.result.bytes = enc::WriteStream(best.contents);
+  }
+  return best.result;
+}
+
+}  // namespace mpca

@@ -1,0 +1,45 @@
+// Serializes an encoded model: version 1.0 for one part covering every
+// vertex (single-pass PCA), version 2.0 for parts.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "codec/enc/enc_int_stream.h"
+
+namespace mpca::enc {
+
+// Blend weights are stored as integers in steps of 1/255.
+inline constexpr float kWeightStep = 1.0f / 255.0f;
+
+struct PartStream {
+  std::vector<uint32_t> vertices;  // distinct input vertex ids, in stream order (version 2 only)
+  std::vector<int32_t> weights;    // per vertex, in kWeightStep units, > 0 (version 2 only)
+  uint32_t component_count = 0;
+  bool own_alignment = false;
+  bool similarity = false;         // own maps are 7 similarity parameters
+  QuantizedArray alignment;        // 12 (or 7) runs of frame_count when own_alignment
+  QuantizedArray mean;             // 3 runs (x, y, z) of the part's vertex count
+  QuantizedArray bases;            // 3 runs per component of the part's vertex count
+  QuantizedArray coefficients;     // one run per component of frame_count
+};
+
+struct StreamContents {
+  uint32_t vertex_count = 0, frame_count = 0, triangle_count = 0;
+  float fps = 30.0f;
+  bool aligned = false;            // global maps (ALGN)
+  std::vector<uint8_t> topology;   // TOPO payload
+  QuantizedArray alignment;        // 12 runs of frame_count (when aligned)
+  bool multipart = false;          // write version 2 with a part table
+  std::vector<PartStream> parts;   // exactly one when !multipart
+  std::vector<std::pair<std::string, std::string>> metadata;
+  int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
+};
+
+std::vector<uint8_t> WriteStream(const StreamContents& contents);
+
+// The metadata every encoder writes: source name (when known), encoder
+// version and the KG target.
+std::vector<std::pair<std::string, std::string>> EncoderMetadata(const std::string& source, double target_error);
+
+}  // namespace mpca::enc

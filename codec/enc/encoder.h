@@ -1,0 +1,75 @@
+// The encoder's public interface: an Animation in, an mpca file out, with
+// the error measured on the encoder's own decoded output.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "codec/common/animation.h"
+#include "codec/enc/enc_motion_analysis.h"
+#include "codec/common/metrics.h"
+
+namespace mpca {
+
+enum class Method {
+  kPca,     // single-pass PCA of the whole mesh (Alexa & Mueller 2000)
+  kMotion,  // motion-based decomposition, per-part PCA (Lee et al. 2005)
+};
+
+// Which maps remove global motion before the PCA (spec/decomposition.md,
+// "Choices by rate").
+enum class Alignment {
+  kAuto,        // by rate: none or affine for the file, then none / own similarity / own affine per part
+  kNone,        // no maps anywhere
+  kSimilarity,  // every part (the whole mesh, for single-pass PCA) has its own similarity maps
+  kAffine,      // per-frame affine maps of the whole mesh (Alexa & Mueller); parts may take their own
+};
+
+struct EncodeOptions {
+  // KG error target in percent. 0.5 % is the default: the middle of the
+  // rate-distortion sweep, and below what is visible on a moving character.
+  double target_error = 0.5;
+  int bases = 0;            // pca: 0 = choose K for the least rate at the target
+  Alignment align = Alignment::kAuto;
+  Method method = Method::kMotion;
+  int passes = 3;           // motion: 2 = components + growing, 3 = also split large parts
+  int overlap = 1;          // motion: rings of shared, blended vertices on part borders (bench/results.md)
+  bool part_alignment = true;  // motion: give parts their own maps where that measures smaller
+  enc::MotionOptions motion;
+  int threads = 0;      // worker threads for independent candidates; 0 = all cores. Output is the same for any count.
+  int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
+  std::string source_name;  // written to metadata (a base name, not a path)
+  std::function<void(const std::string&)> progress;  // stage messages, may be empty
+};
+
+struct PartReport {
+  uint32_t vertices = 0, shared = 0, components = 0;
+  double kg_percent = 0;  // over the part's own vertices
+};
+
+struct EncodeResult {
+  std::vector<uint8_t> bytes;
+  Method method = Method::kPca;
+  uint32_t components = 0;    // sum over parts
+  bool aligned = false;
+  bool target_met = false;
+  int attempts = 0;           // encode-decode-measure rounds
+  ErrorReport error;          // measured on the decoded file
+  size_t topology_bytes = 0;
+  uint8_t topology_coder = 0;
+  std::vector<PartReport> parts;
+};
+
+// Throws Error on invalid input (see Validate).
+EncodeResult Encode(const Animation& animation, const EncodeOptions& options);
+
+// The single-pass and per-part encoders; Encode picks by options.method and
+// keeps the smaller file when the decomposition does not pay.
+EncodeResult EncodePca(const Animation& animation, const EncodeOptions& options);
+EncodeResult EncodeMotion(const Animation& animation, const EncodeOptions& options);
+// One part holding the whole mesh with its own maps (Alignment::kSimilarity
+// for single-pass PCA): a version 2.0 file.
+EncodeResult EncodeSinglePartWithMaps(const Animation& animation, const EncodeOptions& options);
+
+}  // namespace mpca
