@@ -62,7 +62,6 @@ file(GLOB MPCA_DECODER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cod
 add_library(mpca_decoder STATIC
   format/crc32.cpp
   format/container_reader.cpp
-  format/metadata.cpp
   ${MPCA_DECODER_SOURCES}
 )
 target_include_directories(mpca_decoder PUBLIC
@@ -81,6 +80,7 @@ file(GLOB MPCA_ENCODER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cod
   ${CMAKE_CURRENT_SOURCE_DIR}/codec/enc/baselines/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/codec/common/*.cpp)
 add_library(mpca_encoder STATIC
   format/container_writer.cpp
+  format/metadata.cpp  # META parsing for mpca-info; decoders must not depend on metadata
   ${MPCA_ENCODER_SOURCES}
 )
 target_include_directories(mpca_encoder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

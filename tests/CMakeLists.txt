@@ -14,7 +14,7 @@ function(mpca_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-mpca_test(format_test format_test.cpp test_support.cpp)
+mpca_test(format_test format_test.cpp chunk_edit.cpp test_support.cpp)
 mpca_test(codec_test codec_test.cpp test_support.cpp)
 mpca_test(capi_test capi_test.cpp test_support.cpp)
 mpca_test(corrupt_file_test corrupt_file_test.cpp chunk_edit.cpp test_support.cpp)

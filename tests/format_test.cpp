@@ -14,6 +14,7 @@
 #include "format/format_shared.h"
 #include "io/file_util.h"
 #include "mpca/mpca.h"
+#include "tests/chunk_edit.h"
 #include "tests/test_support.h"
 
 namespace fs = std::filesystem;
@@ -267,10 +268,25 @@ TEST_P(Golden, EncoderOutputIsByteExact) {
   if (std::getenv("MPCA_UPDATE_GOLDEN")) {
     fs::create_directories(golden.parent_path());
     io::WriteFileAtomically(golden.string(), bytes);
+    // Regenerating is never a pass: the run that rewrites the file fails,
+    // so a golden file cannot be refreshed silently by a green CI run.
+    FAIL() << golden << " regenerated; run again without MPCA_UPDATE_GOLDEN";
   }
   ASSERT_TRUE(fs::exists(golden)) << golden;
-  EXPECT_TRUE(io::ReadFileBytes(golden.string()) == bytes)
-      << "the encoder's output changed: if intended, regenerate with MPCA_UPDATE_GOLDEN=1";
+  // The pinned bytes are every chunk but META: the encoder's version string
+  // (and other metadata) may change without the coded payload changing.
+  auto without_metadata = [](const std::vector<uint8_t>& file) {
+    test::RawFile raw = test::SplitChunks(file);
+    std::vector<test::RawChunk> kept;
+    for (const test::RawChunk& c : raw.chunks)
+      if (c.type != format::kChunkMetadata) kept.push_back(c);
+    raw.chunks = kept;
+    return test::JoinChunks(raw);
+  };
+  const std::vector<uint8_t> pinned = io::ReadFileBytes(golden.string());
+  EXPECT_TRUE(without_metadata(pinned) == without_metadata(bytes))
+      << "the encoder's coded output changed: if intended, regenerate with MPCA_UPDATE_GOLDEN=1";
+  EXPECT_TRUE(test::SplitChunks(pinned).tail.empty());
 }
 INSTANTIATE_TEST_SUITE_P(Methods, Golden, ::testing::Values(Method::kPca, Method::kMotion),
                          [](const auto& info) { return std::string(info.param == Method::kPca ? "pca" : "motion"); });

@@ -11,11 +11,23 @@ prefix=$work/prefix
 
 cmake --install "$build" --prefix "$prefix" --component decoder >/dev/null
 test -f "$prefix/include/mpca/mpca.h"
-# The runtime library carries no encoder-only code.
+# The runtime library, and what a consumer links from it, carry no
+# encoder-only code. Fails closed: nm's output is captured first (set -e
+# stops on an nm failure), and the match is tested by its text, not by a
+# pipeline whose status SIGPIPE could turn into a pass.
+encoder_only=' [TtWw] .*(tinygltf|Eigen::|mpca::enc::|mpca::Encode|ParseMetadata)'
+check_no_encoder_code() {
+  local symbols leaks
+  symbols=$(nm -C "$1")
+  test -n "$symbols"
+  leaks=$(printf '%s\n' "$symbols" | grep -E "$encoder_only" || true)
+  if [ -n "$leaks" ]; then
+    echo "encoder-only code in $1:"; printf '%s\n' "$leaks" | sed -n 1,5p; exit 1
+  fi
+}
 lib=$(find "$prefix" -name libmpca_decoder.a)
-if nm -C "$lib" | grep -E ' [TtWw] .*(tinygltf|Eigen::|mpca::enc::|mpca::Encode)' | head -3 | grep .; then
-  echo "encoder-only code in $lib"; exit 1
-fi
+test -n "$lib"
+check_no_encoder_code "$lib"
 if find "$prefix" -name '*.h' ! -name mpca.h | grep -q .; then
   echo "internal headers were installed:"; find "$prefix" -name '*.h'; exit 1
 fi
@@ -25,6 +37,7 @@ cmake -S "$source/tests/consumer" -B "$work/cmake" -DCMAKE_PREFIX_PATH="$prefix"
 cmake --build "$work/cmake" >/dev/null
 "$work/cmake/version_cpp"
 "$work/cmake/playback" "$file" --quiet
+check_no_encoder_code "$work/cmake/playback"
 
 pc_dir=$(dirname "$(find "$prefix" -name mpca-decoder.pc)")
 export PKG_CONFIG_PATH=$pc_dir

@@ -9,6 +9,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_topology.h"
+#include "codec/common/metrics.h"
 #include "codec/enc/encoder.h"
 #include "corpus/generator.h"
 
@@ -44,15 +45,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.target_error = 0.1 + (data[3] >> 1) % 20 * 0.1;
   options.align = (data[3] & 0x80) == 0 ? mpca::Alignment::kAffine : mpca::Alignment::kNone;
   std::vector<uint8_t> first;
+  bool met = false;
   try {
-    first = mpca::Encode(a, options).bytes;
+    const mpca::EncodeResult r = mpca::Encode(a, options);
+    first = r.bytes;
+    met = r.target_met;
   } catch (const mpca::Error&) {
     return 0;  // refused with a message
   }
+  // K is never forced here, so a file meeting the target always exists.
+  if (!met) std::abort();
   if (mpca::Encode(a, options).bytes != first) std::abort();  // not deterministic
   const mpca::Animation back = mpca::DecodeAnimation(first, "fuzz");
   if (back.vertex_count != a.vertex_count || back.frame_count != a.frame_count || 
       mpca::enc::CanonicalTriangles(back.triangles) != mpca::enc::CanonicalTriangles(a.triangles))
     std::abort();
+  // The target holds on the decoded file, measured here (not the encoder's report).
+  if (mpca::MeasureError(a, back.positions.data()).kg_percent > options.target_error) std::abort();
   return 0;
 }
