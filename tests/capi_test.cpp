@@ -2,6 +2,8 @@
 // playback, frame ranges, normals, argument checks and decoding from many
 // threads at once.
 #include <algorithm>
+#define ZSTD_STATIC_LINKING_ONLY  // ZSTD_estimateDCtxSize
+#include <zstd.h>
 #include <cmath>
 #include <cstdlib>
 #include <cstdint>
@@ -297,4 +299,21 @@ TEST(CApi, AlignedCountsPartMaps) {
   o.align = Alignment::kNone;
   Decoder none(Encode(a, o).bytes);
   EXPECT_EQ(none.info.aligned, 0);
+}
+
+// zstd's decompression context is allocated through the caller's hook and
+// counted against the limit: the peak a hook sees while opening even a
+// small file includes it (before, zstd called malloc behind the hook).
+TEST(CApi, ZstdAllocatesThroughTheHook) {
+  const std::vector<uint8_t>& bytes = PcaFile();
+  Peak seen;
+  mpca_allocator hook{&seen, PeakAlloc, PeakFree};
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), &hook, nullptr, &d), MPCA_OK);
+  mpca_decoder_destroy(d);
+  EXPECT_GE(seen.peak, ZSTD_estimateDCtxSize());
+  // And a limit too small for that context refuses the file cleanly.
+  mpca_limits limits{0, 0, ZSTD_estimateDCtxSize() / 2};
+  EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_LIMIT_EXCEEDED);
+  EXPECT_EQ(d, nullptr);
 }

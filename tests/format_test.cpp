@@ -3,14 +3,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <zstd.h>
 
 #include "codec/enc/decode_animation.h"
+#include "codec/dec/dec_int_stream.h"
 #include "codec/dec/dec_model.h"
 #include "codec/enc/encoder.h"
 #include "codec/enc/enc_topology.h"
 #include "format/container_reader.h"
 #include "format/container_writer.h"
 #include "format/crc32.h"
+#include "format/byte_reader.h"
+#include "format/byte_writer.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"
 #include "mpca/mpca.h"
@@ -309,4 +313,46 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
     ++checked;
   }
   EXPECT_GE(checked, 2);
+}
+
+// spec 4.1: `packed` is exactly one zstd frame that declares its content
+// size. A frame without the size, or a skippable frame after it, is
+// MALFORMED; bytes that are no frame at all are ENTROPY.
+TEST(QuantizedArray, PackedIsExactlyOneFrameWithItsSize) {
+  const uint32_t runs = 1, length = 64;
+  std::vector<uint8_t> raw(length, 7);  // width 1: one byte per value
+  auto array = [&](const std::vector<uint8_t>& packed) {
+    format::ByteWriter w;
+    w.U32(runs);
+    w.U32(length);
+    w.F32(1.0f);
+    w.U8(0);  // predictor none
+    w.U8(1);  // width
+    w.U32(uint32_t(packed.size()));
+    w.Bytes(packed.data(), packed.size());
+    return w.bytes();
+  };
+  auto frame = [&](bool with_size) {
+    ZSTD_CCtx* c = ZSTD_createCCtx();
+    ZSTD_CCtx_setParameter(c, ZSTD_c_contentSizeFlag, with_size ? 1 : 0);
+    std::vector<uint8_t> out(ZSTD_compressBound(raw.size()));
+    // Streaming end-of-frame without a pledged size leaves the size out.
+    ZSTD_inBuffer in{raw.data(), raw.size(), 0};
+    ZSTD_outBuffer o{out.data(), out.size(), 0};
+    if (with_size) ZSTD_CCtx_setPledgedSrcSize(c, raw.size());
+    ZSTD_compressStream2(c, &o, &in, ZSTD_e_end);
+    ZSTD_freeCCtx(c);
+    out.resize(o.pos);
+    return out;
+  };
+  auto check = [&](const std::vector<uint8_t>& bytes) {
+    return dec::CheckQuantizedArray(format::ByteReader(bytes.data(), bytes.size()), runs, length);
+  };
+  EXPECT_EQ(check(array(frame(true))), MPCA_OK);
+  EXPECT_EQ(check(array(frame(false))), MPCA_ERROR_MALFORMED);
+  std::vector<uint8_t> trailing = frame(true);
+  const uint8_t skippable[8] = {0x50, 0x2A, 0x4D, 0x18, 0, 0, 0, 0};  // an empty skippable frame
+  trailing.insert(trailing.end(), skippable, skippable + 8);
+  EXPECT_EQ(check(array(trailing)), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(check(array(std::vector<uint8_t>(16, 0xAB))), MPCA_ERROR_ENTROPY);
 }

@@ -1,12 +1,19 @@
 #include "codec/dec/dec_int_stream.h"
 
 #include <cmath>
+// ZSTD_customMem and ZSTD_createDCtx_advanced: zstd's decompression
+// context comes from the caller's allocator and counts against the limit
+// (exported by the shared libzstd 1.5 too).
+#define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
 #include "format/format_shared.h"
 
 namespace mpca::dec {
 namespace {
+
+void* ZstdAlloc(void* opaque, size_t size) { return static_cast<Memory*>(opaque)->Raw(size); }
+void ZstdFree(void* opaque, void* p) { static_cast<Memory*>(opaque)->Free(p); }
 
 struct Scratch {
   Memory& memory;
@@ -44,9 +51,14 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
   // The zstd frame must declare exactly count * width bytes; a declared size
   // is also what stops a small frame from expanding into a memory bomb.
   unsigned long long declared = ZSTD_getFrameContentSize(l->packed, l->packed_size);
-  if (declared == ZSTD_CONTENTSIZE_ERROR || declared == ZSTD_CONTENTSIZE_UNKNOWN)
-    return MPCA_ERROR_ENTROPY;
+  if (declared == ZSTD_CONTENTSIZE_ERROR) return MPCA_ERROR_ENTROPY;  // not a zstd frame
+  // spec 4.1: the content size MUST be declared, and `packed` is exactly one
+  // frame (no skippable or empty frames after it).
+  if (declared == ZSTD_CONTENTSIZE_UNKNOWN) return MPCA_ERROR_MALFORMED;
   if (declared != uint64_t(runs) * run_length * l->width) return MPCA_ERROR_MALFORMED;
+  const size_t frame = ZSTD_findFrameCompressedSize(l->packed, l->packed_size);
+  if (ZSTD_isError(frame)) return MPCA_ERROR_ENTROPY;
+  if (frame != l->packed_size) return MPCA_ERROR_MALFORMED;
   return MPCA_OK;
 }
 
@@ -81,7 +93,11 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   uint8_t* raw = memory.Array<uint8_t>(raw_size);
   planes.p = raw;
   if (!raw) return memory.status();
-  size_t got = ZSTD_decompress(raw, size_t(raw_size), l.packed, l.packed_size);
+  const ZSTD_customMem hook = {ZstdAlloc, ZstdFree, &memory};
+  ZSTD_DCtx* zstd = ZSTD_createDCtx_advanced(hook);
+  if (!zstd) return memory.status() != MPCA_OK ? memory.status() : MPCA_ERROR_OUT_OF_MEMORY;
+  const size_t got = ZSTD_decompressDCtx(zstd, raw, size_t(raw_size), l.packed, l.packed_size);
+  ZSTD_freeDCtx(zstd);
   if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
 
   for (uint32_t r = 0; r < runs; ++r) {
