@@ -8,6 +8,7 @@
 
 #include "codec/dec/dec_model.h"
 #include "codec/enc/enc_topology.h"
+#include "codec/enc/encoder.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"
 #include "mpca/mpca.h"
@@ -277,3 +278,48 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
                          ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca"),
                          [](const auto& info) { return std::string(info.param).find("v2") != std::string::npos ? "v2" : "v1"; });
+
+// Where spec and decoder disagreed (issue 11), the spec's rule, each case
+// built from a released file so that the check itself is what is reached.
+TEST(SpecRules, PalnInAVersion1FileIsMalformed) {
+  RawFile v1 = SplitChunks(Released("creature-v1.0.mpca"));
+  const RawFile v2 = SplitChunks(Released("creature-medium-v2.0.mpca"));
+  const int paln = FindChunk(v2, format::kChunkPartAlignment);
+  ASSERT_GE(paln, 0);
+  ASSERT_EQ(Open(JoinChunks(v1)), MPCA_OK);
+  v1.chunks.insert(v1.chunks.end() - 1, v2.chunks[size_t(paln)]);  // before MEND
+  EXPECT_EQ(Open(JoinChunks(v1)), MPCA_ERROR_MALFORMED);
+}
+
+TEST(SpecRules, DuplicateMetadataIsRefused) {
+  for (const char* name : {"creature-v1.0.mpca", "creature-medium-v2.0.mpca"}) {
+    RawFile f = SplitChunks(Released(name));
+    const int meta = FindChunk(f, format::kChunkMetadata);
+    ASSERT_GE(meta, 0) << name;
+    f.chunks.insert(f.chunks.begin() + meta, f.chunks[size_t(meta)]);
+    EXPECT_EQ(Open(JoinChunks(f)), MPCA_ERROR_DUPLICATE_CHUNK) << name;
+  }
+}
+
+TEST(SpecRules, SimilarityFlagWithoutOwnMapsIsMalformed) {
+  // Parts on the global maps only: every part's flags are 0.
+  EncodeOptions o;
+  o.method = Method::kMotion;
+  o.align = Alignment::kAffine;
+  o.part_alignment = false;
+  const EncodeResult r = EncodeMotion(test::MediumCreature(), o);
+  ASSERT_EQ(r.method, Method::kMotion);
+  RawFile f = SplitChunks(r.bytes);
+  ASSERT_EQ(Open(JoinChunks(f)), MPCA_OK);
+  const int part = FindChunk(f, format::kChunkParts);
+  ASSERT_GE(part, 0);
+  std::vector<uint8_t>& table = f.chunks[size_t(part)].payload;
+  uint32_t count;
+  std::memcpy(&count, table.data(), 4);
+  int plain = -1;  // a part without its own maps
+  for (uint32_t p = 0; p < count && plain < 0; ++p)
+    if (table[4 + 9 * p + 8] == 0) plain = int(p);
+  ASSERT_GE(plain, 0) << "the released file has a part on the global maps";
+  table[4 + 9 * size_t(plain) + 8] = 2;  // bit 1 alone
+  EXPECT_EQ(Open(JoinChunks(f)), MPCA_ERROR_MALFORMED);
+}

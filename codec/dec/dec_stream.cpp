@@ -15,7 +15,7 @@ namespace {
 
 using format::ChunkView;
 
-enum Slot { kHead, kTopo, kAlign, kMean, kBases, kCoef, kParts, kPartAlign, kSlotCount };
+enum Slot { kHead, kTopo, kAlign, kMean, kBases, kCoef, kParts, kPartAlign, kMeta, kSlotCount };
 
 struct Chunks {
   ChunkView slot[kSlotCount];
@@ -32,6 +32,7 @@ int SlotOf(uint32_t type) {
     case format::kChunkCoefficients: return kCoef;
     case format::kChunkParts: return kParts;
     case format::kChunkPartAlignment: return kPartAlign;
+    case format::kChunkMetadata: return kMeta;  // ancillary, but known: at most once (spec 3)
     default: return -1;
   }
 }
@@ -45,7 +46,7 @@ mpca_status Collect(void* context, const ChunkView& chunk) {
     chunks.slot[slot] = chunk;
     return MPCA_OK;
   }
-  if (chunk.type == format::kChunkEnd || chunk.type == format::kChunkMetadata) return MPCA_OK;
+  if (chunk.type == format::kChunkEnd) return MPCA_OK;
   return (chunk.flags & format::kChunkFlagCritical) ? MPCA_ERROR_UNKNOWN_CRITICAL_CHUNK : MPCA_OK;
 }
 
@@ -97,6 +98,10 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
     part.flags = in.U8();
     if (part.vertex_count == 0 || part.vertex_count > m->vertex_count ||
         part.component_count > m->frame_count)
+      return MPCA_ERROR_MALFORMED;
+    // Similarity (bit 1) qualifies the part's own maps (bit 0): alone it
+    // names maps that are not there (spec 4.8).
+    if ((part.flags & format::kPartFlagSimilarity) && !(part.flags & format::kPartFlagAligned))
       return MPCA_ERROR_MALFORMED;
     memberships += part.vertex_count;
     components += part.component_count;
@@ -244,6 +249,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   for (int slot : {kHead, kTopo, kMean, kBases, kCoef})
     if (!chunks.seen[slot]) return MPCA_ERROR_MISSING_CHUNK;
   if (parts != chunks.seen[kParts]) return parts ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
+  if (!parts && chunks.seen[kPartAlign]) return MPCA_ERROR_MALFORMED;  // PALN is a version 2 chunk
   if ((s = ParseHeader(chunks.slot[kHead], options, m)) != MPCA_OK) return s;
   if (!parts && m->component_count > m->frame_count) return MPCA_ERROR_MALFORMED;
   if (m->aligned != chunks.seen[kAlign])
