@@ -3,6 +3,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <set>
 #include <zstd.h>
 
 #include "codec/enc/decode_animation.h"
@@ -16,6 +18,7 @@
 #include "format/byte_reader.h"
 #include "format/byte_writer.h"
 #include "format/format_shared.h"
+#include "format/metadata.h"
 #include "io/file_util.h"
 #include "mpca/mpca.h"
 #include "tests/chunk_edit.h"
@@ -305,13 +308,74 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
     if (entry.path().extension() != ".mpca") continue;
     const bool medium = entry.path().filename().string().find("medium") != std::string::npos;
     const Animation original = medium ? test::MediumCreature() : test::SmallCreature();
-    Animation decoded = DecodeAnimation(io::ReadFileBytes(entry.path().string()), entry.path().string());
+    const std::vector<uint8_t> bytes = io::ReadFileBytes(entry.path().string());
+    Animation decoded = DecodeAnimation(bytes, entry.path().string());
     ASSERT_EQ(decoded.vertex_count, original.vertex_count);
     ASSERT_EQ(decoded.frame_count, original.frame_count);
-    EXPECT_LE(MeasureError(original, decoded.positions.data()).kg_percent, 0.5) << entry.path();
+    // The target each file was written for, from its own metadata.
+    double target = 0;
+    const test::RawFile raw = test::SplitChunks(bytes);
+    const int meta = test::FindChunk(raw, format::kChunkMetadata);
+    ASSERT_GE(meta, 0) << entry.path();
+    std::vector<std::pair<std::string, std::string>> entries;
+    const auto& payload = raw.chunks[size_t(meta)].payload;
+    format::ParseMetadata(payload.data(), uint32_t(payload.size()), &entries);
+    for (const auto& [key, value] : entries)
+      if (key == "target_kg_percent") target = std::stod(value);
+    ASSERT_GT(target, 0) << entry.path() << " has no target_kg_percent";
+    EXPECT_LE(MeasureError(original, decoded.positions.data()).kg_percent, target) << entry.path();
     EXPECT_EQ(enc::CanonicalTriangles(decoded.triangles), enc::CanonicalTriangles(original.triangles));
     ++checked;
   }
+  EXPECT_GE(checked, 2);
+}
+
+// Reference vectors: each released file decodes to exactly the frames whose
+// SHA-256 corpus/conformance/vectors.txt records (written once per release
+// by scripts/conformance-vectors.sh; spec section 8), through the C API.
+TEST(Conformance, DecodedFramesMatchTheReferenceVectors) {
+  const fs::path dir = fs::path(MPCA_SOURCE_DIR) / "corpus/conformance";
+  std::ifstream in(dir / "vectors.txt");
+  ASSERT_TRUE(in) << "corpus/conformance/vectors.txt is missing";
+  const std::string work = test::TempDir("vectors");
+  int checked = 0;
+  std::set<std::string> listed;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string digest, name;
+    uint32_t vertices = 0, frames = 0;
+    fields >> digest >> vertices >> frames >> name;
+    listed.insert(name);
+    SCOPED_TRACE(name);
+    const std::vector<uint8_t> bytes = io::ReadFileBytes((dir / name).string());
+    mpca_decoder* d = nullptr;
+    ASSERT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+    mpca_info info;
+    mpca_decoder_info(d, &info);
+    ASSERT_EQ(info.vertex_count, vertices);
+    ASSERT_EQ(info.frame_count, frames);
+    std::vector<float> all(size_t(vertices) * 3 * frames);
+    ASSERT_EQ(mpca_decoder_decode_frames(d, 0, frames, all.data(), 12, size_t(vertices) * 12, all.size() * 4), MPCA_OK);
+    mpca_decoder_destroy(d);
+    std::vector<uint8_t> le(all.size() * 4);
+    for (size_t i = 0; i < all.size(); ++i) {
+      uint32_t u;
+      std::memcpy(&u, &all[i], 4);
+      for (int b = 0; b < 4; ++b) le[4 * i + size_t(b)] = uint8_t(u >> (8 * b));
+    }
+    io::WriteFileAtomically(work + "/frames.bin", le);
+    const std::string cmd = "sha256sum " + work + "/frames.bin > " + work + "/sum";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream sum(work + "/sum");
+    std::string got;
+    sum >> got;
+    EXPECT_EQ(got, digest);
+    ++checked;
+  }
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".mpca")
+      EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " has no reference vector";
   EXPECT_GE(checked, 2);
 }
 
