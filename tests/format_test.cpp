@@ -12,6 +12,7 @@
 #include "codec/dec/dec_model.h"
 #include "codec/enc/encoder.h"
 #include "codec/enc/enc_topology.h"
+#include "corpus/families.h"
 #include "format/container_reader.h"
 #include "format/container_writer.h"
 #include "format/crc32.h"
@@ -419,4 +420,43 @@ TEST(QuantizedArray, PackedIsExactlyOneFrameWithItsSize) {
   trailing.insert(trailing.end(), skippable, skippable + 8);
   EXPECT_EQ(check(array(trailing)), MPCA_ERROR_MALFORMED);
   EXPECT_EQ(check(array(std::vector<uint8_t>(16, 0xAB))), MPCA_ERROR_ENTROPY);
+}
+
+// spec 3 and 9: predictor 2 is a 2.0 feature. Every array of every 1.0 file
+// the encoder writes uses predictor 0 or 1 (so 0.1.0-era decoders read it);
+// the released 0.1.0-era file does too and keeps decoding.
+TEST(Versions, Version1FilesUseOnlyVersion1Predictors) {
+  auto predictors = [](const std::vector<uint8_t>& file, uint16_t* major) {
+    std::vector<int> out;
+    std::memcpy(major, file.data() + 8, 2);
+    const test::RawFile raw = test::SplitChunks(file);
+    for (const test::RawChunk& c : raw.chunks) {
+      if (c.type != format::kChunkMean && c.type != format::kChunkBases && c.type != format::kChunkCoefficients &&
+          c.type != format::kChunkAlignment)
+        continue;
+      // A 1.0 chunk holds one array: runs, run length, a step per run, then the predictor.
+      uint32_t runs;
+      std::memcpy(&runs, c.payload.data(), 4);
+      out.push_back(c.payload.at(8 + 4 * size_t(runs)));
+    }
+    return out;
+  };
+  std::vector<std::vector<uint8_t>> files = {io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) +
+                                                               "/corpus/conformance/creature-v1.0.mpca")};
+  for (corpus::Family f : corpus::AllFamilies())
+    for (Alignment align : {Alignment::kNone, Alignment::kAffine}) {
+      EncodeOptions o;
+      o.method = Method::kPca;
+      o.align = align;
+      files.push_back(Encode(corpus::GenerateFamily(f, {10, 30, 30.0}), o).bytes);
+    }
+  int arrays = 0;
+  for (const auto& file : files) {
+    uint16_t major = 0;
+    const std::vector<int> used = predictors(file, &major);
+    ASSERT_EQ(major, 1);
+    for (int p : used) EXPECT_LE(p, 1);
+    arrays += int(used.size());
+  }
+  EXPECT_GE(arrays, 3 * int(files.size()));
 }

@@ -78,7 +78,7 @@ int32_t QuantizeValue(double value, double step) {
   return int32_t(q);
 }
 
-void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level) {
+void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
     throw std::logic_error("quantized array shape mismatch");
   out.U32(a.runs);
@@ -89,11 +89,11 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
   // difference); only the winner is compressed at `level`.
   std::vector<std::pair<double, uint8_t>> ranked;
   for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
-    ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
+    if (predictor <= max_predictor) ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
   std::sort(ranked.begin(), ranked.end());
   uint8_t best_predictor = ranked[0].second, best_width = 0;
   size_t best_size = SIZE_MAX;
-  for (size_t r = 0; r < 2; ++r) {
+  for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
     uint8_t width = 0;
     const size_t size = Pack(Residuals(a, ranked[r].second), &width, std::min(level, 3)).size();
     if (size < best_size) {

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "format/byte_writer.h"
+#include "format/format_shared.h"
 
 namespace mpca::enc {
 
@@ -18,7 +19,10 @@ struct QuantizedArray {
 int32_t QuantizeValue(double value, double step);
 
 // Appends the array; the predictor that compresses smaller is chosen.
-void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level);
+// Predictors above `max_predictor` are not tried (a version 1.0 stream
+// allows predictors 0 and 1 only).
+void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
+                         uint8_t max_predictor = format::kPredictLinear);
 
 // Estimated bits of the array's values under its best predictor: the
 // zero-order entropy of the residuals, a fast stand-in for the zstd size

@@ -11,7 +11,11 @@
 namespace mpca::enc {
 namespace {
 
-void Append(format::ByteWriter& w, const QuantizedArray& a, int level) { WriteQuantizedArray(w, a, level); }
+// Predictor 2 (linear) is a version 2.0 feature (spec section 9): a 1.0
+// file uses predictors 0 and 1 only, so that 0.1.0-era decoders read it.
+void Append(format::ByteWriter& w, const QuantizedArray& a, const StreamContents& c) {
+  WriteQuantizedArray(w, a, c.zstd_level, c.multipart ? format::kPredictLinear : format::kPredictDelta);
+}
 
 std::vector<uint8_t> PartTable(const StreamContents& c) {
   format::ByteWriter w;
@@ -33,8 +37,8 @@ std::vector<uint8_t> PartTable(const StreamContents& c) {
     }
   }
   ids.run_length = weights.run_length = uint32_t(ids.values.size());
-  Append(w, ids, c.zstd_level);
-  Append(w, weights, c.zstd_level);
+  Append(w, ids, c);
+  Append(w, weights, c);
   return w.Take();
 }
 
@@ -59,18 +63,18 @@ std::vector<uint8_t> WriteStream(const StreamContents& c) {
   file.AddChunk(kChunkTopology, true, c.topology);
   if (c.aligned) {
     ByteWriter w;
-    Append(w, c.alignment, c.zstd_level);
+    Append(w, c.alignment, c);
     file.AddChunk(kChunkAlignment, true, w.bytes());
   }
   if (c.multipart) file.AddChunk(kChunkParts, true, PartTable(c));
   ByteWriter mean, bases, coefficients, part_maps;
   bool any_maps = false;
   for (const PartStream& p : c.parts) {
-    Append(mean, p.mean, c.zstd_level);
-    Append(bases, p.bases, c.zstd_level);
-    Append(coefficients, p.coefficients, c.zstd_level);
+    Append(mean, p.mean, c);
+    Append(bases, p.bases, c);
+    Append(coefficients, p.coefficients, c);
     if (p.own_alignment) {
-      Append(part_maps, p.alignment, c.zstd_level);
+      Append(part_maps, p.alignment, c);
       any_maps = true;
     }
   }
