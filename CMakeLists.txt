@@ -70,7 +70,9 @@ target_include_directories(mpca_decoder PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(mpca_decoder PROPERTIES EXPORT_NAME decoder)
 target_link_libraries(mpca_decoder PRIVATE zstd::libzstd_shared draco::draco)
-target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS})
+# No fused multiply-add contraction: the reconstruction's arithmetic order
+# is specified (spec section 5), so every build decodes bit for bit alike.
+target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS} -ffp-contract=off)
 add_library(mpca::decoder ALIAS mpca_decoder)
 
 # ---------------------------------------------------------------- encoder

@@ -66,11 +66,26 @@ std::vector<double> ReadAccessor(const Context& cx, int index, int want_componen
   if (acc.bufferView >= 0 && count > 0) {
     if (size_t(acc.bufferView) >= m.bufferViews.size()) cx.Fail("bufferView index out of range");
     const tinygltf::BufferView& view = m.bufferViews[size_t(acc.bufferView)];
+    // tinygltf does not check a view against its buffer: do it here, first.
+    if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size()) cx.Fail("buffer index out of range");
+    const size_t buffer_bytes = m.buffers[size_t(view.buffer)].data.size();
+    if (view.byteOffset > buffer_bytes || view.byteLength > buffer_bytes - view.byteOffset)
+      cx.Fail("bufferView " + std::to_string(acc.bufferView) + " reaches past the end of its buffer");
     const size_t stride = view.byteStride ? view.byteStride : elem_bytes;
     const size_t avail = acc.byteOffset <= view.byteLength ? view.byteLength - acc.byteOffset : 0;
     if (avail < elem_bytes || count - 1 > (avail - elem_bytes) / stride)
       cx.Fail("accessor " + std::to_string(index) + " has " + std::to_string(count) +
               " elements, more than its bufferView holds");
+  }
+  // An accessor without a view is zeros (plus sparse values): nothing backs
+  // its count, so it may not claim more elements than the buffers hold
+  // bytes (a real model's accessors never do).
+  if (acc.bufferView < 0) {
+    size_t total = 0;
+    for (const auto& b : m.buffers) total += b.data.size();
+    if (count > std::max<size_t>(total, 1024))
+      cx.Fail("accessor " + std::to_string(index) + " has " + std::to_string(count) +
+              " elements and no bufferView, more than the file's buffers hold bytes");
   }
   if (acc.sparse.isSparse && (acc.sparse.count < 0 || size_t(acc.sparse.count) > count))
     cx.Fail("accessor " + std::to_string(index) + " has more sparse entries than elements");

@@ -222,7 +222,9 @@ TEST_P(BothFiles, AbsurdStridesAreRefusedWithoutWriting) {
   const size_t bytes = buffer.size() * 4;
   // (n - 1) * stride + 12 for this stride wraps to a few bytes.
   const uint64_t n1 = dec.info.vertex_count - 1;
-  const size_t wrapping = size_t(((UINT64_MAX / n1) + 1) & ~uint64_t(3));
+  // The smallest multiple of 4 whose product with n - 1 reaches 2^64.
+  const size_t wrapping = size_t(((UINT64_MAX / n1) + 1 + 3) & ~uint64_t(3));
+  ASSERT_LT(n1 * uint64_t(wrapping) + 12, uint64_t(bytes)) << "the stride must wrap to a span the buffer holds";
   for (size_t stride : {SIZE_MAX - 3, wrapping, SIZE_MAX / 2 & ~size_t(3)}) {
     SCOPED_TRACE(stride);
     EXPECT_EQ(mpca_decoder_decode_frame(dec.d, 0, buffer.data(), stride, bytes), MPCA_ERROR_BUFFER_TOO_SMALL);

@@ -197,6 +197,19 @@ TEST(Gltf, AccessorCountPastItsBufferIsRefusedBeforeAllocating) {
   getrusage(RUSAGE_SELF, &after);
   EXPECT_NE(message.find("more than its bufferView holds"), std::string::npos) << message;
   EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 200 * 1024) << "KiB of peak growth";
+  // A view that claims more bytes than its buffer has is no cover for a count.
+  j = Load(path);
+  j["bufferViews"][0]["byteLength"] = 1200000;  // the buffer has 144 bytes
+  j["accessors"][0]["count"] = 100000;          // fits the view, not the buffer
+  Save(path, j);
+  EXPECT_NE(Message(path).find("reaches past the end of its buffer"), std::string::npos) << Message(path);
+  // Nor is the absence of a view: zeros need no bytes, but a count must be plausible.
+  j = Load(path);
+  j["bufferViews"][0]["byteLength"] = 36;
+  j["accessors"][0].erase("bufferView");
+  j["accessors"][0]["count"] = 200000000;
+  Save(path, j);
+  EXPECT_NE(Message(path).find("no bufferView"), std::string::npos) << Message(path);
 }
 
 // Index values are refused unless they are integers in range before any

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     options.motion = motion;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
-    for (const char* flag : {"--grow-threshold", "--merge-threshold", "--min-part", "--complexity-threshold",
+    for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",
                              "--correlation-threshold", "--epsilon", "--split-fraction"})
       if (app.count(flag)) options.motion.adaptive = false;
     options.zstd_level = level;

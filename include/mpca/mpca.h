@@ -74,8 +74,8 @@ typedef struct mpca_allocator {
 typedef struct mpca_limits {
   uint32_t max_vertices;    /* default 16 777 216 */
   uint32_t max_frames;      /* default 16 777 216 */
-  uint64_t max_memory;      /* bytes live at once through the allocator (tables, scratch,
-                               16 bytes of bookkeeping per block), default 2 GiB */
+  uint64_t max_memory;      /* bytes live at once through the allocator (tables, scratch, zstd's
+                               context, one max_align_t of bookkeeping per block), default 2 GiB */
 } mpca_limits;
 
 typedef struct mpca_decoder mpca_decoder;
