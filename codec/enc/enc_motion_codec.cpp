@@ -542,10 +542,12 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
     results[1] = EncodePca(a, o);
   } else {
-    // Each side gets half the threads; progress messages are serialized.
+    // Both sides keep the thread count: single pass finishes first and the
+    // motion side then needs every core (at most twice `threads` run while
+    // both are busy). Progress messages are serialized.
     EncodeOptions side = o;
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    side.threads = std::max(1, threads / 2);
+    side.threads = threads;
     std::mutex said;
     if (o.progress)
       side.progress = [&](const std::string& s) {
