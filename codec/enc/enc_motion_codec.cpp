@@ -20,6 +20,7 @@
 #include "codec/enc/enc_self_check.h"
 #include "codec/enc/enc_segment.h"
 #include "codec/enc/enc_stream.h"
+#include "codec/enc/enc_target.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
 
@@ -208,12 +209,9 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
 
 EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   Validate(a);
-  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  const double budget = BudgetFor(a, o.target_error).budget;
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
-  const uint32_t n = a.vertex_count, m = a.frame_count;
-  double denominator = KgDenominator(a);
-  if (!(denominator > 0)) denominator = 1e-12 * n * m;
-  const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
+  const uint32_t m = a.frame_count;
 
   say("analysing motion");
   const MeshGraph graph = BuildWeldedGraph(a);
@@ -292,11 +290,8 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
 
 EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o) {
   Validate(a);
-  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
-  const uint32_t n = a.vertex_count, m = a.frame_count;
-  double denominator = KgDenominator(a);
-  if (!(denominator > 0)) denominator = 1e-12 * n * m;
-  const double budget = (o.target_error / 100) * (o.target_error / 100) * denominator;
+  const double budget = BudgetFor(a, o.target_error).budget;
+  const uint32_t m = a.frame_count;
   const MeshGraph graph = BuildWeldedGraph(a);
   Segmentation one;
   one.part_count = 1;
@@ -523,14 +518,6 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
 
 }  // namespace
 
-// A file that meets the target always beats one that misses; then the
-// smaller one wins.
-static bool Better(const EncodeResult& x, const EncodeResult& y) {
-  if (x.target_met != y.target_met) return x.target_met;
-  if (!x.target_met) return x.error.kg_percent < y.error.kg_percent;
-  return x.bytes.size() < y.bytes.size();
-}
-
 EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // A fixed K is a single-pass notion: parts choose their own k.
   if (o.method == Method::kPca || o.bases > 0) return EncodePca(a, o);
@@ -556,7 +543,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
       };
     ParallelFor(2, threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, side) : EncodePca(a, side); });
   }
-  return Better(results[0], results[1]) ? results[0] : results[1];
+  return enc::BetterResult(results[0], results[1]) ? results[0] : results[1];
 }
 
 }  // namespace mpca

@@ -13,6 +13,7 @@
 #include "codec/enc/enc_quantize.h"
 #include "codec/enc/enc_self_check.h"
 #include "codec/enc/enc_stream.h"
+#include "codec/enc/enc_target.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
 #include "format/format_shared.h"
@@ -209,7 +210,8 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
 
 EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   Validate(a);
-  if (!(o.target_error > 0 && o.target_error < 100)) throw Error("target error must be in (0, 100) percent");
+  const TargetBudget target = BudgetFor(a, o.target_error);
+  const double denominator = target.denominator, budget = target.budget;
   if (o.bases < 0) throw Error("--bases must be positive");
   if (o.align == Alignment::kSimilarity) {
     if (o.bases) throw Error("--bases fixes a single-pass K; with --align similarity the file has one part: drop one");
@@ -217,12 +219,6 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   }
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
   const uint32_t n = a.vertex_count, m = a.frame_count;
-  double denominator = KgDenominator(a);
-  const double target_sq = (o.target_error / 100) * (o.target_error / 100);
-  // A one-point "mesh" has no spatial spread: fall back to the bbox scale so
-  // the budget is not zero.
-  if (!(denominator > 0)) denominator = 1e-12 * n * m;
-  const double budget = target_sq * denominator;
 
   say("coding connectivity (" + std::to_string(a.triangle_count()) + " triangles)");
   enc::TopologyChoice topology = enc::EncodeTopology(a.triangles, n);
@@ -250,14 +246,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   for (size_t i = 0; i < plans.size(); ++i) {
     if (i > 0 && plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits && best.result.target_met) break;
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
-    // A file that meets beats one that misses; of two that meet, the
-    // smaller; of two that miss, the one nearer the target.
-    const EncodeResult& x = e.result;
-    const EncodeResult& y = best.result;
-    const bool better = y.bytes.empty() || (x.target_met != y.target_met ? x.target_met
-                                            : x.target_met                ? x.bytes.size() < y.bytes.size()
-                                                                          : x.error.kg_percent < y.error.kg_percent);
-    if (better) best = std::move(e);
+    if (BetterResult(e.result, best.result)) best = std::move(e);
   }
   if (o.zstd_level != best.contents.zstd_level) {
     say("compressing at zstd level " + std::to_string(o.zstd_level));

@@ -1,0 +1,37 @@
+// What every encoder derives from the KG target, and how a file is chosen
+// among candidates: one definition for the single-pass, per-part and
+// combined encoders.
+#pragma once
+#include "codec/common/metrics.h"
+#include "codec/enc/encoder.h"
+
+namespace mpca::enc {
+
+struct TargetBudget {
+  double denominator = 0;  // ||A - E(A)||^2, the KG error's denominator
+  double budget = 0;       // the squared error the file may spend
+};
+
+// Throws Error for a target outside (0, 100) percent.
+inline TargetBudget BudgetFor(const Animation& a, double target_percent) {
+  if (!(target_percent > 0 && target_percent < 100)) throw Error("target error must be in (0, 100) percent");
+  TargetBudget t;
+  t.denominator = KgDenominator(a);
+  // A one-point "mesh" has no spatial spread: a tiny positive scale keeps
+  // the budget from being zero.
+  if (!(t.denominator > 0)) t.denominator = 1e-12 * double(a.vertex_count) * a.frame_count;
+  t.budget = (target_percent / 100) * (target_percent / 100) * t.denominator;
+  return t;
+}
+
+// Whether x is the file to keep over y: one that meets the target beats
+// one that misses; of two that meet, the smaller; of two that miss, the one
+// nearer the target. An empty y (no candidate yet) always loses.
+inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
+  if (y.bytes.empty()) return true;
+  if (x.target_met != y.target_met) return x.target_met;
+  if (!x.target_met) return x.error.kg_percent < y.error.kg_percent;
+  return x.bytes.size() < y.bytes.size();
+}
+
+}  // namespace mpca::enc
