@@ -75,6 +75,27 @@ target_link_libraries(mpca_decoder PRIVATE zstd::libzstd_shared draco::draco)
 target_compile_options(mpca_decoder PRIVATE ${MPCA_WARNINGS} -ffp-contract=off)
 add_library(mpca::decoder ALIAS mpca_decoder)
 
+# The installed decoder is one prelinked object: mpca's code and the Draco
+# decoder objects it needs (from Debian's libdraco.a) linked with `ld -r`,
+# then every global symbol but the C API's mpca_* made local. An engine links
+# it with zstd and the C++ runtime only: no libdraco.so in its process, so
+# neither Draco's symbols nor the older tinygltf that libdraco.so exports
+# can clash with the engine's own (tests/consumer/run.sh checks the final
+# link). The in-tree tools keep linking the shared Draco.
+find_library(MPCA_DRACO_ARCHIVE NAMES libdraco.a REQUIRED)
+set(MPCA_DECODER_DIST ${CMAKE_BINARY_DIR}/dist/libmpca_decoder.a)
+add_custom_command(OUTPUT ${MPCA_DECODER_DIST}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/dist
+  COMMAND ${CMAKE_LINKER} -r -o ${CMAKE_BINARY_DIR}/dist/mpca_decoder.o
+    --whole-archive $<TARGET_FILE:mpca_decoder> --no-whole-archive ${MPCA_DRACO_ARCHIVE}
+  COMMAND ${CMAKE_OBJCOPY} --wildcard --keep-global-symbol=mpca_* ${CMAKE_BINARY_DIR}/dist/mpca_decoder.o
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${MPCA_DECODER_DIST}
+  COMMAND ${CMAKE_AR} rcs ${MPCA_DECODER_DIST} ${CMAKE_BINARY_DIR}/dist/mpca_decoder.o
+  DEPENDS mpca_decoder ${MPCA_DRACO_ARCHIVE}
+  COMMENT "Prelinking the installed decoder with Draco, exporting only mpca_*"
+  VERBATIM)
+add_custom_target(mpca_decoder_dist ALL DEPENDS ${MPCA_DECODER_DIST})
+
 # ---------------------------------------------------------------- encoder
 # The encoder: codec/enc (with its baselines), the types in codec/common,
 # and the container writer.
@@ -140,11 +161,9 @@ target_compile_options(mpca_playback PRIVATE -Wall -Wextra -pedantic)
 # ---------------------------------------------------------------- install
 # Component "decoder": library, header, CMake package, pkg-config file;
 # component "tools": the command-line programs.
-install(TARGETS mpca_decoder EXPORT mpcaTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT decoder)
+install(FILES ${MPCA_DECODER_DIST} DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT decoder)
 install(FILES include/mpca/mpca.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpca COMPONENT decoder)
 set(MPCA_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mpca)
-install(EXPORT mpcaTargets NAMESPACE mpca:: DESTINATION ${MPCA_CMAKE_DIR} COMPONENT decoder)
 configure_package_config_file(cmake/mpcaConfig.cmake.in ${CMAKE_BINARY_DIR}/mpcaConfig.cmake
   INSTALL_DESTINATION ${MPCA_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/mpcaConfigVersion.cmake

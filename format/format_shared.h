@@ -7,7 +7,7 @@ namespace mpca::format {
 
 // File signature: non-ASCII first byte, CR LF and ^Z catch text-mode and
 // 7-bit transfer damage (the PNG idea).
-inline constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
+constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
 // Version 1 holds one PCA over all vertices; version 2 adds parts. Writers
 // use 1.0 when a file has one part, so decoders frozen at 1.0 still read it.
 inline constexpr uint16_t kVersionMajor = 2;  // the newest this library reads and writes

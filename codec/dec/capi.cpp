@@ -77,6 +77,8 @@ mpca_status mpca_decoder_create(const void* data, size_t size, const mpca_alloca
   if (limits) {
     options.max_vertices = Tighten(limits->max_vertices, options.max_vertices);
     options.max_frames = Tighten(limits->max_frames, options.max_frames);
+    options.max_triangles = Tighten(limits->max_triangles, options.max_triangles);
+    if (limits->reserved != 0) return MPCA_ERROR_INVALID_ARGUMENT;
     max_memory = Tighten(limits->max_memory, max_memory);
   }
   mpca::dec::Memory bootstrap(allocator, max_memory);

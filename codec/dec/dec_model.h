@@ -41,6 +41,7 @@ struct Model {
 struct OpenOptions {
   uint32_t max_vertices = 1u << 24;
   uint32_t max_frames = 1u << 24;
+  uint32_t max_triangles = 1u << 25;
   bool verify_crc = true;  // false only in tests that exercise the payload parsers
 };
 

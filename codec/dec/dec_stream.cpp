@@ -67,7 +67,8 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
-  if (m->vertex_count > options.max_vertices || m->frame_count > options.max_frames)
+  if (m->vertex_count > options.max_vertices || m->frame_count > options.max_frames ||
+      m->triangle_count > options.max_triangles)
     return MPCA_ERROR_LIMIT_EXCEEDED;
   return MPCA_OK;
 }

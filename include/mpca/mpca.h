@@ -76,6 +76,9 @@ typedef struct mpca_limits {
   uint32_t max_frames;      /* default 16 777 216 */
   uint64_t max_memory;      /* bytes live at once through the allocator (tables, scratch, zstd's
                                context, one max_align_t of bookkeeping per block), default 2 GiB */
+  uint32_t max_triangles;   /* default 33 554 432; checked before Draco decodes the connectivity
+                               (Draco's own working memory is outside the allocator hook) */
+  uint32_t reserved;        /* set to 0 */
 } mpca_limits;
 
 typedef struct mpca_decoder mpca_decoder;
