@@ -131,17 +131,14 @@ TEST(BadInput, OneVertexAndPointClouds) {
 
 TEST(BadInput, HugeAndTinyCoordinates) {
   // The error target is relative, so units must not matter: the same
-  // motion at 1e30 and 1e-30 meets it, or is refused with the range.
+  // motion at 1e30 and 1e-30 (within float range, squares included in
+  // double) encodes and meets it. None may be refused.
   for (float scale : {1e30f, 1e-30f, 1e20f, 1e-20f})
     for (const Animation& shape : {Grid(), test::MediumCreature()}) {
-    Animation a = shape;
-    for (float& p : a.positions) p *= scale;
-    const std::string error = ErrorOf(a);
-    if (error.empty()) {
+      Animation a = shape;
+      for (float& p : a.positions) p *= scale;
+      // Fails on a refusal (ASSERT_NO_THROW inside) as on a missed target.
       ExpectRoundTrip(a, scale > 1 ? "huge" : "tiny");
-    } else {
-      EXPECT_NE(error.find("coordinates"), std::string::npos) << error;
-    }
     }
 }
 

@@ -121,8 +121,19 @@ TEST_P(BothFiles, FrameRangeEqualsSingleFrames) {
   EXPECT_EQ(mpca_decoder_decode_frames(dec.d, dec.info.frame_count - 1, 2, all.data(), stride,
                                        frame_stride, all.size() * 4),
             MPCA_ERROR_OUT_OF_RANGE);
+  // The span mpca.h documents: the last frame's last vertex ends the buffer.
+  // Checked against a buffer of exactly that many bytes followed by
+  // sentinels, so an over-write shows whatever the code computes (and under
+  // ASan the exact-size copy traps it).
   const size_t need = (count - 1) * frame_stride + (n - 1) * stride + 12;
-  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, count, all.data(), stride, frame_stride, need),
+  std::vector<float> exact(need / 4 + 16, 7.0f);
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, first, count, exact.data(), stride, frame_stride, need), MPCA_OK);
+  for (size_t i = need / 4; i < exact.size(); ++i) ASSERT_EQ(exact[i], 7.0f) << "wrote past the span at float " << i;
+  const std::vector<float> last = dec.Frame(first + count - 1);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(exact[need / 4 - 3 + size_t(c)], last[3 * (n - 1) + size_t(c)]);
+  std::vector<uint8_t> heap(need);  // exact size: an overrun is a heap-buffer-overflow under ASan
+  EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, count, reinterpret_cast<float*>(heap.data()), stride, frame_stride,
+                                       heap.size()),
             MPCA_OK);
   EXPECT_EQ(mpca_decoder_decode_frames(dec.d, 0, count, all.data(), stride, frame_stride,
                                        need - 1),
@@ -287,6 +298,25 @@ TEST_P(BothFiles, MemoryLimitCountsLiveBytesExactly) {
 
 // mpca_info.aligned says whether any maps are applied: with every part on
 // its own maps there is no global ALGN, and the file is still aligned.
+TEST_P(BothFiles, TriangleLimitIsHonoured) {
+  const std::vector<uint8_t>& bytes = File();
+  Decoder open(bytes);
+  const uint32_t t = open.info.triangle_count;
+  ASSERT_GT(t, 1u);
+  mpca_limits limits{};
+  mpca_decoder* d = nullptr;
+  limits.max_triangles = t;
+  EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_OK);
+  mpca_decoder_destroy(d);
+  d = nullptr;
+  limits.max_triangles = t - 1;
+  EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_LIMIT_EXCEEDED);
+  EXPECT_EQ(d, nullptr);
+  limits = {};
+  limits.reserved = 1;  // a field this version does not know: refused, not ignored
+  EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_INVALID_ARGUMENT);
+}
+
 TEST(CApi, AlignedCountsPartMaps) {
   Animation a = test::MediumCreature();
   EncodeOptions o;

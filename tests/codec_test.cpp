@@ -65,14 +65,12 @@ TEST(Codec, VertexOrderAndTrianglesAreKept) {
   EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));
   // Order: every decoded vertex is nearest to the input vertex of the same
   // index (a permutation would put it next to another one).
-  const ErrorReport e = MeasureError(a, d.positions.data());
   for (uint32_t f = 0; f < a.frame_count; f += 7)
-    for (uint32_t i = 0; i < a.vertex_count; ++i) {
-      const float* p = d.Frame(f) + 3 * i;
-      const float* q = a.Frame(f) + 3 * i;
-      double dist = std::hypot(p[0] - q[0], std::hypot(p[1] - q[1], p[2] - q[2]));
-      ASSERT_LE(dist, e.max_error + 1e-6);
-    }
+    EXPECT_EQ(test::VerticesNearerToAnother(a, d.Frame(f), f), 0u) << "frame " << f;
+  // The check sees a swap of two neighbouring vertices.
+  Animation swapped = d;
+  for (int c = 0; c < 3; ++c) std::swap(swapped.Frame(0)[c], swapped.Frame(0)[3 + c]);
+  EXPECT_EQ(test::VerticesNearerToAnother(a, swapped.Frame(0), 0), 2u);
   // The unused last vertex of the generator is kept too.
   EXPECT_LT(MeasureError(a, d.positions.data()).max_error_ratio, 0.05);
 }

@@ -36,8 +36,12 @@ TEST_P(CorpusRoundTrip, MeetsTargetAndKeepsOrder) {
     ErrorReport e = MeasureError(a, d.positions.data());
     EXPECT_LE(e.kg_percent, target) << name;
     EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles)) << name;
-    // Vertex order: no decoded vertex is farther from its own input vertex
-    // than the worst error, and that error is small against the model.
+    // Vertex order, against the input at the same index with a fixed bound
+    // (not the codec's own maximum): every decoded vertex lies within 5 % of
+    // the diagonal of its own input vertex in every frame, so a permutation
+    // or a swap of vertices farther apart than that fails. (Nearest-vertex
+    // checks do not hold here: split copies of a vertex are a float apart,
+    // and at 0.5 % the error on dense meshes exceeds half the spacing.)
     EXPECT_LT(e.max_error_ratio, 0.05) << name;
     std::printf("[ corpus ] %-20s target %.1f%%: %8zu bytes, %.3f bpvf, K %u, KG %.4f%%, max/diag %.2e\n",
                 name.c_str(), target, r.bytes.size(), Bpvf(r.bytes.size(), a.vertex_count, a.frame_count),

@@ -3,8 +3,10 @@
 // must end in a status code; a sanitizer build (scripts/hardening-tests.sh)
 // turns any out-of-bounds access or undefined behaviour into a failure.
 // Counts of cases run are printed so bench/results.md can report them.
+#include <algorithm>
 #include <cstring>
 #include <random>
+#include <set>
 
 #include "codec/dec/dec_model.h"
 #include "codec/enc/enc_topology.h"
@@ -20,35 +22,13 @@ using test::FindChunk;
 using test::JoinChunks;
 using test::RawFile;
 using test::SplitChunks;
+using test::TrackingAllocator;
 
 namespace {
 
 std::vector<uint8_t> Released(const char* name) {
   return io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/" + name);
 }
-
-// Counts the bytes the decoder holds through its allocator hook.
-struct TrackingAllocator {
-  size_t current = 0, peak = 0;
-  mpca_allocator hook() {
-    return {this,
-            [](void* self, size_t size) -> void* {
-              auto* t = static_cast<TrackingAllocator*>(self);
-              auto* block = static_cast<size_t*>(std::malloc(size + 16));
-              if (!block) return nullptr;
-              block[0] = size;
-              t->current += size;
-              t->peak = std::max(t->peak, t->current);
-              return block + 2;
-            },
-            [](void* self, void* p) {
-              if (!p) return;
-              auto* block = static_cast<size_t*>(p) - 2;
-              static_cast<TrackingAllocator*>(self)->current -= block[0];
-              std::free(block);
-            }};
-  }
-};
 
 // Opens through the C API; a file that opens must decode every frame.
 mpca_status Open(const std::vector<uint8_t>& bytes, const mpca_limits* limits = nullptr,
@@ -87,7 +67,11 @@ mpca_status OpenWithoutCrc(const std::vector<uint8_t>& bytes) {
   return s;
 }
 
+// A status the API documents (OK included: a flip without CRC checks may
+// land in quantized data and still make a valid file).
 bool IsKnownStatus(mpca_status s) { return std::string(mpca_status_string(s)) != "unknown status"; }
+// A refusal with a documented code.
+bool IsKnownError(mpca_status s) { return s != MPCA_OK && IsKnownStatus(s); }
 
 class EachFile : public ::testing::TestWithParam<const char*> {
  protected:
@@ -163,7 +147,9 @@ TEST_P(EachFile, HugeCountsStayWithinTheCallersMemoryLimit) {
       std::memcpy(bomb.chunks[size_t(part)].payload.data() + offset, &value, 4);
       TrackingAllocator tracking;
       EXPECT_NE(Open(JoinChunks(bomb), &limits, &tracking), MPCA_OK) << "PART offset " << offset;
-      EXPECT_LE(tracking.peak, limits.max_memory);
+      // The allocator refuses past the limit anyway; what is asserted is
+      // that the forged count is refused before anything near it is held.
+      EXPECT_LE(tracking.peak, size_t(4) << 20) << "PART offset " << offset;
       ++cases;
     }
   std::printf("[ cases    ] %zu forged counts\n", cases);
@@ -248,31 +234,49 @@ TEST_P(EachFile, GarbageInTheDracoPayload) {
         p.resize(1 + random() % (payload.size() - 1));
     }
     const mpca_status s = Open(JoinChunks(bad));
-    EXPECT_TRUE(IsKnownStatus(s));
+    // Random or cut-short bytes never make a valid mesh of T faces; a few
+    // changed bytes may (Draco has no checksum), so those may open.
+    if (trial % 3 == 1) EXPECT_TRUE(IsKnownStatus(s)) << "trial " << trial;
+    else EXPECT_TRUE(IsKnownError(s)) << "trial " << trial;
     ++cases;
   }
   std::printf("[ cases    ] %zu damaged Draco payloads\n", cases);
 }
 
+// A triangle strip over vertices [first, first + count).
+std::vector<uint32_t> Strip(uint32_t first, uint32_t count) {
+  std::vector<uint32_t> triangles;
+  for (uint32_t v = first; v + 2 < first + count; ++v) triangles.insert(triangles.end(), {v, v + 1, v + 2});
+  return triangles;
+}
+
+// Faces that name vertex N (one past the last) are refused by the index
+// check itself: the header's triangle count is set to the forged mesh's, so
+// Draco's face count agrees, and the same strip one vertex lower opens, so
+// nothing but the index differs.
 TEST(CorruptFile, TriangleIndicesOutOfRange) {
   const RawFile file = SplitChunks(Released("creature-v1.0.mpca"));
   uint32_t n;
   std::memcpy(&n, file.chunks[0].payload.data(), 4);
-  // Draco connectivity whose faces reach vertex n (one past the last).
-  for (uint8_t coder : {format::kTopologyDracoSequential, format::kTopologyDracoEdgebreaker}) {
-    std::vector<uint32_t> triangles;
-    for (uint32_t v = 0; v + 2 < n + 1; ++v) triangles.insert(triangles.end(), {v, v + 1, v + 2});
-    const enc::TopologyChoice choice = enc::EncodeTopology(triangles, n + 1);
-    if (choice.coder != coder && coder == format::kTopologyDracoEdgebreaker) continue;
-    RawFile bad = file;
-    bad.chunks[size_t(FindChunk(file, format::kChunkTopology))].payload = choice.payload;
-    EXPECT_EQ(Open(JoinChunks(bad)), MPCA_ERROR_TOPOLOGY);
-  }
-  // And the header claiming one vertex fewer than the faces use.
-  RawFile fewer = file;
-  const uint32_t less = n - 1;
-  std::memcpy(fewer.chunks[0].payload.data(), &less, 4);
-  EXPECT_NE(Open(JoinChunks(fewer)), MPCA_OK);
+  const size_t topo = size_t(FindChunk(file, format::kChunkTopology));
+  std::set<uint8_t> coders;
+  // The strip alone goes to Edgebreaker; with a degenerate face added
+  // Edgebreaker is refused (it would drop the face) and the sequential
+  // coder carries it: both coders' index paths are reached.
+  for (bool degenerate : {false, true})
+    for (uint32_t first : {0u, 1u}) {
+      std::vector<uint32_t> triangles = Strip(first, n);
+      if (degenerate) triangles.insert(triangles.end(), {first, first, first + 1});
+      const enc::TopologyChoice choice = enc::EncodeTopology(triangles, first + n);
+      coders.insert(choice.coder);
+      RawFile forged = file;
+      const uint32_t faces = uint32_t(triangles.size() / 3);
+      std::memcpy(forged.chunks[0].payload.data() + 8, &faces, 4);  // HEAD triangle_count
+      forged.chunks[topo].payload = choice.payload;
+      EXPECT_EQ(Open(JoinChunks(forged)), first == 0 ? MPCA_OK : MPCA_ERROR_TOPOLOGY)
+          << "coder " << int(choice.coder) << (degenerate ? " with a degenerate face" : "");
+    }
+  EXPECT_EQ(coders, (std::set<uint8_t>{format::kTopologyDracoSequential, format::kTopologyDracoEdgebreaker}));
 }
 
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,

@@ -232,8 +232,16 @@ TEST(Container, HugeHeaderCountsAreRefusedBeforeAllocating) {
     auto bomb = chunks;
     uint32_t huge = 0xFFFFFFF0u;
     std::memcpy(bomb[0].payload.data() + (field == 5 ? 20 : 4 * field), &huge, 4);
-    mpca_status s = Open(Build(bomb));
-    EXPECT_NE(s, MPCA_OK) << "field " << field;
+    const std::vector<uint8_t> bytes = Build(bomb);
+    test::TrackingAllocator tracking;
+    const mpca_allocator hook = tracking.hook();
+    mpca_decoder* d = nullptr;
+    EXPECT_NE(mpca_decoder_create(bytes.data(), bytes.size(), &hook, nullptr, &d), MPCA_OK) << "field " << field;
+    EXPECT_EQ(d, nullptr);
+    // "Before allocating": the real file needs a few kilobytes; tables
+    // sized by a forged count would need gigabytes.
+    EXPECT_LE(tracking.peak, size_t(1) << 20) << "field " << field;
+    EXPECT_EQ(tracking.current, 0u);
   }
 }
 

@@ -76,9 +76,11 @@ TEST(PartitionMetrics, KnownValues) {
   std::vector<uint32_t> crossed = {0, 1, 2, 0, 1, 2, 0, 1, 2};  // independent of a
   EXPECT_LT(AdjustedRandIndex(a, crossed), 0.0);
   EXPECT_NEAR(NormalizedMutualInformation(a, crossed), 0.0, 1e-12);
-  // One vertex moved: high but not perfect (value from the ARI formula by hand: 0.6).
+  // One vertex moved, by hand from the contingency table {2,1 | 0,3 | 0,0,3}:
+  // pairs within cells 1+3+3 = 7, rows 3*3 = 9, columns 1+6+3 = 10, C(9,2) = 36;
+  // ARI = (7 - 9*10/36) / ((9+10)/2 - 9*10/36) = 4.5 / 7 = 9/14.
   std::vector<uint32_t> moved = {0, 0, 1, 1, 1, 1, 2, 2, 2};
-  EXPECT_NEAR(AdjustedRandIndex(a, moved), 0.6, 0.05);
+  EXPECT_NEAR(AdjustedRandIndex(a, moved), 9.0 / 14.0, 1e-12);
 }
 
 TEST(Segmentation, ComponentsNeverShareAPart) {
@@ -136,10 +138,22 @@ TEST(MotionCodec, PartsDecodeFramesIndependently) {
 
 TEST(MotionCodec, FallsBackToOnePartWhereDecompositionDoesNotPay) {
   Animation a = test::SmallCreature();  // too small for parts to pay
-  EncodeResult r = Encode(a, {});
+  // The premise, measured: the per-part file is the larger one here.
   EncodeOptions pca;
   pca.method = Method::kPca;
-  EXPECT_LE(r.bytes.size(), Encode(a, pca).bytes.size());
+  const EncodeResult single = Encode(a, pca), parts = EncodeMotion(a, {});
+  ASSERT_GT(parts.bytes.size(), single.bytes.size());
+  // What the user gets from the default: a one-part 1.0 file that meets the target.
+  const EncodeResult r = Encode(a, {});
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(r.bytes.data(), r.bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  mpca_info info;
+  ASSERT_EQ(mpca_decoder_info(d, &info), MPCA_OK);
+  mpca_decoder_destroy(d);
+  EXPECT_EQ(info.part_count, 1u);
+  EXPECT_EQ(info.version_major, 1);
+  EXPECT_EQ(r.bytes.size(), single.bytes.size());
+  EXPECT_LE(MeasureError(a, DecodeAnimation(r.bytes, "fallback").positions.data()).kg_percent, 0.5);
 }
 
 struct RatioCase {

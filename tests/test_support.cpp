@@ -51,4 +51,23 @@ std::vector<std::string> CorpusEntries() {
   return names;
 }
 
+size_t VerticesNearerToAnother(const Animation& input, const float* decoded_frame, uint32_t frame) {
+  const float* in = input.Frame(frame);
+  auto distance2 = [](const float* p, const float* q) {
+    const double x = double(p[0]) - q[0], y = double(p[1]) - q[1], z = double(p[2]) - q[2];
+    return x * x + y * y + z * z;
+  };
+  size_t nearer = 0;
+  for (uint32_t v = 0; v < input.vertex_count; ++v) {
+    const float* d = decoded_frame + size_t(3) * v;
+    const double own = distance2(d, in + size_t(3) * v);
+    for (uint32_t u = 0; u < input.vertex_count; ++u)
+      if (u != v && distance2(d, in + size_t(3) * u) < own) {
+        ++nearer;
+        break;
+      }
+  }
+  return nearer;
+}
+
 }  // namespace mpca::test

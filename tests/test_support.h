@@ -2,10 +2,13 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "codec/common/animation.h"
+#include "mpca/mpca.h"
 
 namespace mpca::test {
 
@@ -21,8 +24,37 @@ Animation SmallCreature();
 // The demo's creature, large enough for parts to pay (version 2.0).
 Animation MediumCreature();
 
+// Counts the bytes the decoder holds through its allocator hook.
+struct TrackingAllocator {
+  size_t current = 0, peak = 0;
+  mpca_allocator hook() {
+    return {this,
+            [](void* self, size_t size) -> void* {
+              auto* t = static_cast<TrackingAllocator*>(self);
+              auto* block = static_cast<size_t*>(std::malloc(size + 16));
+              if (!block) return nullptr;
+              block[0] = size;
+              t->current += size;
+              t->peak = std::max(t->peak, t->current);
+              return block + 2;
+            },
+            [](void* self, void* p) {
+              if (!p) return;
+              auto* block = static_cast<size_t*>(p) - 2;
+              static_cast<TrackingAllocator*>(self)->current -= block[0];
+              std::free(block);
+            }};
+  }
+};
+
 // Names of the corpus entries in manifest.json (empty without the corpus).
 std::vector<std::string> CorpusEntries();
+
+// Vertex order check independent of the codec's own error report: how many
+// decoded vertices of `frame` lie strictly nearer to a different input
+// vertex than to the input vertex of their own index (a permutation or a
+// swap of vertices farther apart than the coding error makes this > 0).
+size_t VerticesNearerToAnother(const Animation& input, const float* decoded_frame, uint32_t frame);
 
 }  // namespace mpca::test
 
