@@ -46,9 +46,10 @@ size_t ToIndex(const Context& cx, double v, size_t limit, const char* what) {
   return size_t(v);
 }
 
-// Reads `accessor` into count * components doubles, with bounds checks on
-// every view (tinygltf does not check them), sparse substitution included.
-std::vector<double> ReadAccessor(const Context& cx, int index, int want_components = 0) {
+// Checks accessor `index`'s type and its count against the bytes that back
+// it, before anything is allocated: "count": 1000000000 over a 16-byte
+// buffer is refused here, not after asking for 8 GB. Returns the count.
+size_t CheckAccessor(const Context& cx, int index, int want_components = 0) {
   const auto& m = cx.model;
   if (index < 0 || size_t(index) >= m.accessors.size()) cx.Fail("accessor index out of range");
   const tinygltf::Accessor& acc = m.accessors[size_t(index)];
@@ -60,9 +61,6 @@ std::vector<double> ReadAccessor(const Context& cx, int index, int want_componen
             " components, expected " + std::to_string(want_components));
   const size_t count = acc.count;
   const size_t elem_bytes = size_t(comps * csize);
-  // The count is checked against the bytes that back it before anything
-  // is allocated: "count": 1000000000 over a 16-byte buffer is refused
-  // here, not after asking for 8 GB.
   if (acc.bufferView >= 0 && count > 0) {
     if (size_t(acc.bufferView) >= m.bufferViews.size()) cx.Fail("bufferView index out of range");
     const tinygltf::BufferView& view = m.bufferViews[size_t(acc.bufferView)];
@@ -90,6 +88,17 @@ std::vector<double> ReadAccessor(const Context& cx, int index, int want_componen
   if (acc.sparse.isSparse && (acc.sparse.count < 0 || size_t(acc.sparse.count) > count))
     cx.Fail("accessor " + std::to_string(index) + " has more sparse entries than elements");
   if (count > SIZE_MAX / 8 / size_t(comps)) cx.Fail("accessor " + std::to_string(index) + " is too large");
+  return count;
+}
+
+// Reads `accessor` into count * components doubles, with bounds checks on
+// every view (tinygltf does not check them), sparse substitution included.
+std::vector<double> ReadAccessor(const Context& cx, int index, int want_components = 0) {
+  const auto& m = cx.model;
+  const size_t count = CheckAccessor(cx, index, want_components);
+  const tinygltf::Accessor& acc = m.accessors[size_t(index)];
+  const int comps = tinygltf::GetNumComponentsInType(uint32_t(acc.type));
+  const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(acc.componentType));
   std::vector<double> out(count * size_t(comps), 0.0);
 
   auto read_view = [&](int view_index, size_t byte_offset, size_t n, int ctype, int nc,
@@ -324,6 +333,25 @@ bool SkipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int
 
 }  // namespace
 
+double Duration(const std::vector<Channel>& channels) {
+  double duration = 0;
+  for (const Channel& c : channels) duration = std::max(duration, c.sampler.times.back());
+  return duration;
+}
+
+// Frames of the bake at options.fps, or an error naming the limit when
+// frames x vertices x 3 would exceed options.max_coordinates.
+uint32_t CheckBakeSize(const Context& cx, double duration, size_t vertices, const GltfOptions& options) {
+  // In double first: a hostile duration must not wrap the frame count.
+  const double frame_count = std::round(std::max(duration, 0.0) * options.fps) + 1;
+  if (!(frame_count * double(vertices) * 3 <= options.max_coordinates) || frame_count > UINT32_MAX) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%.3g", options.max_coordinates);
+    cx.Fail(std::string("the baked animation would exceed ") + limit + " coordinates");
+  }
+  return uint32_t(frame_count);
+}
+
 Animation ReadGltf(const std::string& path, const GltfOptions& options) {
   if (!(std::isfinite(options.fps) && options.fps > 0 && options.fps <= 10000))
     throw Error(path + ": --fps must be in (0, 10000]");
@@ -396,6 +424,23 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
   for (const Channel& c : channels)  // animated nodes follow TRS, never a matrix
     if (c.path != Path::kWeights) rest[size_t(c.node)].has_matrix = false;
 
+  // The size of the bake, from the accessors' declared counts and the
+  // keyframe times, is checked before any mesh accessor is read: a file
+  // over the limit is refused without holding its vertex data as doubles.
+  {
+    size_t declared = 0;
+    for (auto [node, parent] : order) {
+      const auto& n = model.nodes[size_t(node)];
+      if (n.mesh < 0 || size_t(n.mesh) >= model.meshes.size()) continue;  // the full pass names it
+      for (const auto& p : model.meshes[size_t(n.mesh)].primitives) {
+        auto pos = p.attributes.find("POSITION");
+        if (!IsTriangleMode(p.mode) || pos == p.attributes.end()) continue;
+        declared += CheckAccessor(cx, pos->second, 3);
+      }
+    }
+    CheckBakeSize(cx, Duration(channels), declared, options);
+  }
+
   // Triangle primitives of the scene, in the corpus vertex order.
   Animation a;
   a.source = path;
@@ -464,16 +509,8 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
     for (int joint : skin.joints) if (joint < 0 || size_t(joint) >= model.nodes.size()) cx.Fail("skin joint index out of range");
   }
 
-  double duration = 0;
-  for (const Channel& c : channels) duration = std::max(duration, c.sampler.times.back());
-  // In double first: a hostile duration must not wrap the frame count.
-  const double frame_count = std::round(std::max(duration, 0.0) * options.fps) + 1;
-  if (!(frame_count * double(vertex_total) * 3 <= options.max_coordinates) || frame_count > UINT32_MAX) {
-    char limit[32];
-    std::snprintf(limit, sizeof limit, "%.3g", options.max_coordinates);
-    cx.Fail(std::string("the baked animation would exceed ") + limit + " coordinates");
-  }
-  const uint32_t frames = uint32_t(frame_count);
+  const double duration = Duration(channels);
+  const uint32_t frames = CheckBakeSize(cx, duration, vertex_total, options);
   a.vertex_count = uint32_t(vertex_total);
   a.frame_count = frames;
   a.positions.resize(size_t(frames) * vertex_total * 3);

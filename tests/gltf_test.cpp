@@ -212,6 +212,35 @@ TEST(Gltf, AccessorCountPastItsBufferIsRefusedBeforeAllocating) {
   EXPECT_NE(Message(path).find("no bufferView"), std::string::npos) << Message(path);
 }
 
+// The coordinate limit is applied to the declared counts before the mesh
+// accessors are read: with a morph target whose accessor is broken, a bake
+// over the limit names the limit (the broken accessor is never reached).
+TEST(Gltf, CoordinateLimitIsCheckedBeforeReadingMeshes) {
+  const std::string dir = test::TempDir("gltf-limit");
+  const std::string path = WriteAnimatedTriangle(dir);
+  json j = Load(path);
+  j["accessors"].push_back({{"bufferView", 99}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}});
+  j["meshes"][0]["primitives"][0]["targets"] = json::array({{{"POSITION", j["accessors"].size() - 1}}});
+  Save(path, j);
+  io::GltfOptions small;
+  small.clip = "step";
+  small.max_coordinates = 8;  // 3 vertices x 3 x frames > 8
+  try {
+    io::ReadGltf(path, small);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("would exceed 8 coordinates"), std::string::npos) << e.what();
+  }
+  // Within the limit the same file reaches the broken accessor.
+  small.max_coordinates = 4e9;
+  try {
+    io::ReadGltf(path, small);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bufferView index out of range"), std::string::npos) << e.what();
+  }
+}
+
 // Index values are refused unless they are integers in range before any
 // cast to an unsigned type: a FLOAT index of -1.0 (or 0.5) is an error, not
 // undefined behaviour.

@@ -17,7 +17,9 @@ namespace {
 
 mpca::Animation Build(const uint8_t* data, size_t size) {
   mpca::Animation a;
-  const uint32_t side = 2 + data[0] % 6, frames = 1 + data[1] % 12;
+  // Small on purpose (at most 25 vertices, 6 frames): each input runs the
+  // whole encoder twice, and a campaign needs 10^6 of them.
+  const uint32_t side = 2 + data[0] % 4, frames = 1 + data[1] % 6;
   a.vertex_count = side * side;
   a.frame_count = frames;
   a.triangles = mpca::corpus::GridTriangles(side);
@@ -44,6 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.method = data[3] & 1 ? mpca::Method::kMotion : mpca::Method::kPca;
   options.target_error = 0.1 + (data[3] >> 1) % 20 * 0.1;
   options.align = (data[3] & 0x80) == 0 ? mpca::Alignment::kAffine : mpca::Alignment::kNone;
+  options.threads = 1;  // thread-count independence is codec_test's; here, speed
   std::vector<uint8_t> first;
   bool met = false;
   try {

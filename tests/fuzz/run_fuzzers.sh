@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target for a bounded time and prints a table of
-# executions and findings. A finding fails the run and is left in
+# Runs every libFuzzer target for a bounded time (or, with MPCA_FUZZ_RUNS=N,
+# until N executions: a campaign) and prints a table of executions and
+# findings. A finding fails the run and is left in
 # OUT/findings/<target>/ (copy it to tests/fuzz/regressions/<target>/ once
 # fixed, so that ctest replays it forever).
-#   run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET=60] [OUT=BUILD_DIR/fuzz-run]
+#   run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET=60] [OUT=BUILD_DIR/fuzz-run] [TARGET...]
 set -uo pipefail
 build=$1 seconds=${2:-60} out=${3:-$1/fuzz-run}
+runs=${MPCA_FUZZ_RUNS:-}
 here=$(cd "$(dirname "$0")" && pwd)
 root=$here/../..
 targets=(decode decode_chunks roundtrip info pc2 obj gltf)
+if [ $# -gt 3 ]; then targets=("${@:4}"); fi
 seeds_for() {
   case $1 in
     decode|decode_chunks|info) echo "$root/corpus/conformance $root/corpus/golden" ;;
@@ -22,16 +25,20 @@ for t in "${targets[@]}"; do
   bin=$build/tests/fuzz/fuzz_$t
   [ -x "$bin" ] || { echo "missing $bin (configure with CC=clang CXX=clang++ -DMPCA_FUZZ=ON)"; exit 2; }
   mkdir -p "$out/corpus/$t" "$out/findings/$t"
+  limit=(-max_total_time="$seconds")
+  [ -n "$runs" ] && limit+=(-runs="$runs")
+  started=$SECONDS
   # shellcheck disable=SC2046
-  "$bin" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3072 -max_len=65536 -print_final_stats=1 \
+  "$bin" "${limit[@]}" -timeout=20 -rss_limit_mb=3072 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$out/findings/$t/" "$out/corpus/$t" $(seeds_for "$t") "$here/regressions/$t" \
     > "$out/$t.log" 2>&1
   status=$?
+  elapsed=$((SECONDS - started))
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$out/$t.log" | grep -o '[0-9]*$' | tail -1)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$out/$t.log" | grep -o '[0-9]*$' | tail -1)
   units=$(find "$out/corpus/$t" -type f | wc -l)
   found=$(find "$out/findings/$t" -type f | wc -l)
-  printf '| %s | %s | %s | %s | %s | %s |\n' "$t" "$seconds" "${execs:-?}" "${rate:-?}" "$units" "$found" >> "$out/summary.md"
+  printf '| %s | %s | %s | %s | %s | %s |\n' "$t" "$elapsed" "${execs:-?}" "${rate:-?}" "$units" "$found" >> "$out/summary.md"
   if [ "$status" -ne 0 ] || [ "$found" -ne 0 ]; then
     failed=1
     echo "fuzz_$t: finding(s) in $out/findings/$t (log: $out/$t.log)"
