@@ -59,4 +59,13 @@ add_test(NAME gltf_export_validator_and_threejs
     ${PROJECT_BINARY_DIR}/js ${PROJECT_SOURCE_DIR} ${MPCA_SHARED_CORPUS})
 set_tests_properties(gltf_export_validator_and_threejs PROPERTIES
   FIXTURES_REQUIRED js_tools SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The same exports played by Blender's own glTF importer (Debian's blender,
+# headless); the setup installs it when CI runs as root, else the test skips.
+add_test(NAME blender_setup COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/setup.sh)
+set_tests_properties(blender_setup PROPERTIES FIXTURES_SETUP blender TIMEOUT 900)
+add_test(NAME gltf_export_blender
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_blender.sh $<TARGET_FILE_DIR:mpca-dec>
+    ${PROJECT_SOURCE_DIR} ${MPCA_SHARED_CORPUS})
+set_tests_properties(gltf_export_blender PROPERTIES
+  FIXTURES_REQUIRED blender SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_subdirectory(fuzz)

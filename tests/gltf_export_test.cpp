@@ -3,6 +3,7 @@
 // shares no code with the exporter) plays the exported file, and every
 // frame must match the mpca decoder. tests/js runs the same check with
 // three.js and the Khronos validator.
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -101,6 +102,41 @@ TEST(GltfExport, PartsBecomeSparseTargetsOverTheirVertices) {
     }
   }
   EXPECT_GT(sparse, 0u);
+}
+
+// Blender's importer clamps each shape key's value to a slider range it sets
+// from the first keyframe: never narrower than [0, 1], so every animated
+// weight must stay in [0, 1] (tests/blender plays the files in Blender).
+TEST(GltfExport, MorphWeightsStayInZeroToOne) {
+  const std::string dir = test::TempDir("gltf-weights");
+  for (bool quantize : {false, true}) {
+    const std::string glb = dir + (quantize ? "/q.glb" : "/f.glb");
+    tools::GltfExportOptions options;
+    options.quantize = quantize;
+    tools::ExportGltf(ReleasedV2(), glb, options);
+    const std::vector<uint8_t> b = io::ReadFileBytes(glb);
+    const nlohmann::json j = GlbJson(glb);
+    const uint32_t json_length = b[12] | b[13] << 8 | b[14] << 16 | uint32_t(b[15]) << 24;
+    const uint8_t* bin = b.data() + 20 + json_length + 8;
+    size_t checked = 0;
+    for (const auto& c : j["animations"][0]["channels"]) {
+      if (c["target"]["path"] != "weights") continue;
+      const auto& a = j["accessors"][j["animations"][0]["samplers"][c["sampler"].get<size_t>()]["output"].get<size_t>()];
+      const auto& v = j["bufferViews"][a["bufferView"].get<size_t>()];
+      const size_t offset = v.value("byteOffset", size_t(0)) + a.value("byteOffset", size_t(0));
+      for (size_t i = 0; i < a["count"].get<size_t>(); ++i, ++checked) {
+        float w;
+        std::memcpy(&w, bin + offset + 4 * i, 4);
+        EXPECT_GE(w, 0.0f);
+        EXPECT_LE(w, 1.0f);
+      }
+    }
+    EXPECT_GT(checked, 0u);
+    for (const auto& w : j["meshes"][0]["weights"]) EXPECT_TRUE(w.get<float>() >= 0 && w.get<float>() <= 1);
+    if (quantize)  // integer SHORT targets: the scale is in the weights, not the normalization
+      for (const auto& t : j["meshes"][0]["primitives"][0]["targets"])
+        EXPECT_FALSE(j["accessors"][t["POSITION"].get<size_t>()].value("normalized", false));
+  }
 }
 
 TEST(GltfExport, QuantizedTargetsAreSmaller) {

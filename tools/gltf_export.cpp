@@ -6,6 +6,8 @@
 //   - each basis vector becomes a sparse morph target over its part's
 //     vertices with the blend weight folded in, and the coefficients its
 //     animated weights: exact wherever every part at a vertex uses one map;
+//     every target is rescaled so its weight spans [0, 1] (the offset goes
+//     into the base positions), which Blender's importer needs;
 //   - an affine map L = R P (polar), P = Q diag(s) Q^T, becomes two nested
 //     nodes: outer T, rotation R Q, scale s; inner rotation Q^T. Exact at
 //     every frame; a similarity needs only the outer node;
@@ -177,9 +179,34 @@ struct Target {
   std::string name;
 };
 
+// Rewrites a target so that its animated weight stays in [0, 1]:
+//   w delta = a delta + ((w - a) / (b - a)) ((b - a) delta),  a, b = min, max of w
+// with a delta folded into the base positions. The sum is the same at every
+// frame (to float rounding), for any player; Blender's importer needs it:
+// it turns each target into a shape key whose value is clamped to the
+// slider range, which it sets from the first keyframe only (never wider than
+// [min(0, w_0), max(1, w_0)], and Blender caps it at [-10, 10]), so the PCA
+// coefficients, signed and up to tens, were clamped.
+void NormalizeWeights(Target& t, std::vector<double>& base) {
+  if (t.weights.empty()) return;
+  const auto [lo, hi] = std::minmax_element(t.weights.begin(), t.weights.end());
+  const double a = *lo, range = double(*hi) - a;
+  if (a >= 0 && *hi <= 1) return;  // already in range: left as is
+  for (size_t i = 0; i < t.vertices.size(); ++i)
+    for (int c = 0; c < 3; ++c) base[3 * size_t(t.vertices[i]) + c] += a * t.deltas[3 * i + c];
+  if (!(range > 0)) {  // constant weight: all in the base
+    std::fill(t.weights.begin(), t.weights.end(), 0.0f);
+    return;
+  }
+  for (float& d : t.deltas) d = float(d * range);
+  for (float& w : t.weights) w = float(std::clamp((w - a) / range, 0.0, 1.0));
+}
+
 // Writes a target's POSITION accessor and returns its index; with
-// `quantize`, deltas are normalized int16 and `scale` (applied to the
-// weights) makes up their range.
+// `quantize`, deltas are int16 (not normalized: KHR_mesh_quantization allows
+// SHORT morph targets) in units of `scale`, the largest delta / 32767, which
+// multiplies the weights. The weights so stay in [0, 1] (normalized int16
+// would need weights up to the largest delta: Blender clamps them at 1).
 uint32_t WriteTarget(GlbBuilder& glb, const Target& t, uint32_t vertex_count, bool quantize,
                      float* scale, std::vector<float>& effective) {
   const size_t n = t.vertices.size();
@@ -198,13 +225,13 @@ uint32_t WriteTarget(GlbBuilder& glb, const Target& t, uint32_t vertex_count, bo
   if (quantize) {
     float largest = 0;
     for (float d : t.deltas) largest = std::max(largest, std::abs(d));
-    *scale = largest > 0 ? largest : 1.0f;
+    *scale = largest > 0 ? largest / 32767.0f : 1.0f;
     std::vector<int16_t> q(t.deltas.size());
     for (size_t i = 0; i < q.size(); ++i) {
-      q[i] = int16_t(std::lround(t.deltas[i] / *scale * 32767.0f));
-      effective[i] = std::max(q[i] / 32767.0f, -1.0f);  // the normalized value a player reads
+      q[i] = int16_t(std::clamp<long>(std::lround(t.deltas[i] / *scale), -32767, 32767));
+      effective[i] = q[i];  // the value a player reads
     }
-    bound(q);  // raw integers: glTF bounds of normalized accessors are not normalized
+    bound(q);
     if (dense) {
       // Vertex attributes start on 4-byte boundaries: pad x y z to 8 bytes.
       std::vector<int16_t> padded(size_t(vertex_count) * 4, 0);
@@ -215,7 +242,6 @@ uint32_t WriteTarget(GlbBuilder& glb, const Target& t, uint32_t vertex_count, bo
       values_view = glb.AddView(q);
     }
     accessor["componentType"] = kShort;
-    accessor["normalized"] = true;
   } else {
     bound(t.deltas);
     values_view = glb.AddView(t.deltas, dense ? 34962 : 0);
@@ -315,6 +341,8 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
     }
   }
 
+  for (Target& t : targets) NormalizeWeights(t, base);
+
   // Correction targets for vertices blended across joints.
   if (!mixed.empty()) {
     const size_t rows = 3 * mixed.size();
@@ -357,6 +385,8 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
       targets.push_back(std::move(t));
       ++report.correction_targets;
     }
+    for (size_t t = targets.size() - report.correction_targets; t < targets.size(); ++t)
+      NormalizeWeights(targets[t], base);
   }
 
   // ---- the glTF document

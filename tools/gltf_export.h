@@ -10,7 +10,7 @@
 namespace mpca::tools {
 
 struct GltfExportOptions {
-  bool quantize = false;  // KHR_mesh_quantization: targets as normalized int16
+  bool quantize = false;  // KHR_mesh_quantization: targets as int16 (SHORT, weights scaled)
   // At most this many correction targets for vertices blended across
   // joints; past it the remaining error is reported, not removed.
   uint32_t max_correction_targets = 256;

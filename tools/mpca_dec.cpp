@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--frames", frames_text, "decode only frames A:B (A inclusive, B exclusive; either may be omitted)");
   app.add_flag("-f,--force", force, "overwrite existing output files");
-  app.add_flag("--quantize", quantize, ".glb: morph targets as normalized 16-bit integers (KHR_mesh_quantization)");
+  app.add_flag("--quantize", quantize, ".glb: morph targets as 16-bit integers (KHR_mesh_quantization)");
   uint32_t max_corrections = tools::GltfExportOptions().max_correction_targets;
   app.add_option("--max-corrections", max_corrections,
                  ".glb: at most N morph targets correcting vertices blended across joints (the rest of the error is reported)")
