@@ -23,6 +23,7 @@ class ByteReader {
     Read(b, 4);
     return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
   }
+  uint64_t U64() { const uint64_t lo = U32(); return lo | uint64_t(U32()) << 32; }
   float F32() { uint32_t u = U32(); float f; std::memcpy(&f, &u, 4); return f; }
 
   // Returns a pointer to the next `n` bytes and skips them, or nullptr (and

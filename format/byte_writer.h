@@ -12,6 +12,7 @@ class ByteWriter {
   void U8(uint8_t v) { bytes_.push_back(v); }
   void U16(uint16_t v) { U8(uint8_t(v)); U8(uint8_t(v >> 8)); }
   void U32(uint32_t v) { for (int i = 0; i < 4; ++i) U8(uint8_t(v >> (8 * i))); }
+  void U64(uint64_t v) { U32(uint32_t(v)); U32(uint32_t(v >> 32)); }
   void F32(float f) { uint32_t u; std::memcpy(&u, &f, 4); U32(u); }
   void Bytes(const void* data, size_t n) {
     const uint8_t* p = static_cast<const uint8_t*>(data);

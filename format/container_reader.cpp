@@ -26,11 +26,21 @@ mpca_status WalkContainer(const uint8_t* data, size_t size, const WalkOptions& o
   if (version) *version = v;
   if (v.major < kOldestMajor || v.major > kVersionMajor) return MPCA_ERROR_UNSUPPORTED_VERSION;
 
-  bool first = true;
+  bool ended = false;
+  return WalkChunks(data + file.position(), file.remaining(), file.position(), true, options, visit, context,
+                    &ended);
+}
+
+mpca_status WalkChunks(const uint8_t* data, size_t size, size_t base, bool first_is_header,
+                       const WalkOptions& options, ChunkVisitor visit, void* context, bool* ended) {
+  *ended = false;
+  ByteReader file(data, size);
+  bool first = first_is_header;
   for (;;) {
-    if (file.remaining() == 0) return MPCA_ERROR_TRUNCATED;  // no end chunk
+    if (file.remaining() == 0)  // no end chunk
+      return options.allow_unterminated && !first ? MPCA_OK : MPCA_ERROR_TRUNCATED;
     ChunkView chunk;
-    chunk.offset = file.position();
+    chunk.offset = base + file.position();
     const uint8_t* header = file.Take(kChunkHeaderSize);
     if (header == nullptr) return MPCA_ERROR_TRUNCATED;
     ByteReader h(header, kChunkHeaderSize);
@@ -52,6 +62,7 @@ mpca_status WalkContainer(const uint8_t* data, size_t size, const WalkOptions& o
     if (s != MPCA_OK) return s;
     if (chunk.type == kChunkEnd) {
       if (chunk.length != 0) return MPCA_ERROR_MALFORMED;
+      *ended = true;
       return file.remaining() == 0 ? MPCA_OK : MPCA_ERROR_TRAILING_DATA;
     }
   }

@@ -30,7 +30,16 @@ using ChunkVisitor = mpca_status (*)(void* context, const ChunkView& chunk);
 struct WalkOptions {
   bool verify_crc = true;      // false only in tests that exercise the payload parsers
   bool stop_on_bad_crc = true; // false lets mpca-info list every chunk with its CRC state
+  // Streaming: data that ends on a chunk boundary before the end chunk is
+  // accepted (WalkChunks reports *ended = false) instead of TRUNCATED.
+  bool allow_unterminated = false;
 };
+
+// Walks framed chunks in data[0, size), which starts `base` bytes into the
+// file (chunk offsets are file offsets); `first_is_header` requires HEAD
+// first. *ended says whether the end chunk was reached.
+mpca_status WalkChunks(const uint8_t* data, size_t size, size_t base, bool first_is_header,
+                       const WalkOptions& options, ChunkVisitor visit, void* context, bool* ended);
 
 // Returns MPCA_OK when the framing is valid and every visit returned OK.
 mpca_status WalkContainer(const uint8_t* data, size_t size, const WalkOptions& options,

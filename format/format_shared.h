@@ -8,9 +8,11 @@ namespace mpca::format {
 // File signature: non-ASCII first byte, CR LF and ^Z catch text-mode and
 // 7-bit transfer damage (the PNG idea).
 constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
-// Version 1 holds one PCA over all vertices; version 2 adds parts. Writers
-// use 1.0 when a file has one part, so decoders frozen at 1.0 still read it.
-inline constexpr uint16_t kVersionMajor = 2;  // the newest this library reads and writes
+// Version 1 holds one PCA over all vertices; version 2 adds parts; version 3
+// adds time windows, each a version 1 or 2 stream over a range of frames.
+// Writers use the oldest version a file fits (1.0 for one part and one
+// window), so older decoders still read it.
+inline constexpr uint16_t kVersionMajor = 3;  // the newest this library reads and writes
 inline constexpr uint16_t kVersionMinor = 0;
 inline constexpr uint16_t kOldestMajor = 1;
 inline constexpr size_t kFileHeaderSize = 12;  // magic + major + minor
@@ -33,12 +35,17 @@ inline constexpr uint32_t kChunkCoefficients = FourCC('C', 'O', 'E', 'F');
 inline constexpr uint32_t kChunkParts = FourCC('P', 'A', 'R', 'T');          // v2
 inline constexpr uint32_t kChunkPartAlignment = FourCC('P', 'A', 'L', 'N');  // v2
 inline constexpr uint32_t kChunkMetadata = FourCC('M', 'E', 'T', 'A');
+inline constexpr uint32_t kChunkWindowIndex = FourCC('W', 'N', 'D', 'X');  // v3: the seek table
+inline constexpr uint32_t kChunkWindow = FourCC('W', 'I', 'N', 'D');       // v3: one window's stream
 inline constexpr uint32_t kChunkEnd = FourCC('M', 'E', 'N', 'D');
 
 // HEAD payload (v1.0 writes exactly kHeaderPayloadSize bytes).
 inline constexpr size_t kHeaderPayloadSize = 24;
 inline constexpr uint8_t kMethodPca = 0;           // single-pass PCA (version 1)
 inline constexpr uint8_t kMethodParts = 1;         // per-part PCA (version 2)
+inline constexpr uint8_t kMethodWindows = 2;       // time windows (version 3)
+inline constexpr size_t kHeaderV3PayloadSize = 28;  // version 3 appends window_count:u32
+inline constexpr size_t kWindowEntrySize = 24;      // WNDX: first, count:u32, offset, size:u64
 inline constexpr uint8_t kPartFlagAligned = 0x01;  // the part has its own maps in PALN
 inline constexpr uint8_t kPartFlagSimilarity = 0x02;  // ... stored as similarity parameters
 inline constexpr uint8_t kHeaderFlagAligned = 0x01;  // ALGN chunk present

@@ -1,6 +1,7 @@
 #include "io/input.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "io/gltf_reader.h"
@@ -19,24 +20,33 @@ std::string LowerExtension(const std::string& path) {
   return ext;
 }
 
-Animation ReadPc2WithTopology(const std::string& path, const InputOptions& options) {
+// The faces of a PC2 cache from its OBJ, checked against the point count.
+std::vector<uint32_t> Pc2Topology(const std::string& path, const InputOptions& options, uint32_t points) {
   std::string topology = options.topology;
   if (topology.empty()) topology = fs::path(path).replace_extension(".obj").string();
   if (!fs::exists(topology))
     throw Error(path + ": no topology: " + topology + " does not exist (use --topology mesh.obj)");
-  Animation a = ReadPc2(path);
   ObjMesh mesh = ReadObj(topology);
-  if (mesh.vertex_count() != a.vertex_count)
+  if (mesh.vertex_count() != points)
     throw Error(topology + ": has " + std::to_string(mesh.vertex_count()) + " vertices but " + path +
-                " has " + std::to_string(a.vertex_count) + " points");
-  a.triangles = std::move(mesh.triangles);
+                " has " + std::to_string(points) + " points");
+  return std::move(mesh.triangles);
+}
+
+Animation ReadPc2WithTopology(const std::string& path, const InputOptions& options) {
+  Animation a = ReadPc2(path);
+  a.triangles = Pc2Topology(path, options, a.vertex_count);
   return a;
+}
+
+void CheckFps(const std::string& path, const InputOptions& options) {
+  if (!(options.fps > 0 && options.fps <= 10000)) throw Error(path + ": --fps must be in (0, 10000]");
 }
 
 }  // namespace
 
 Animation ReadAnimation(const std::string& path, const InputOptions& options) {
-  if (!(options.fps > 0 && options.fps <= 10000)) throw Error(path + ": --fps must be in (0, 10000]");
+  CheckFps(path, options);
   Animation a;
   const std::string ext = LowerExtension(path);
   std::error_code ec;
@@ -62,6 +72,41 @@ Animation ReadAnimation(const std::string& path, const InputOptions& options) {
   }
   a.source = path;
   a.fps = options.fps;
+  Validate(a);
+  return a;
+}
+
+FrameReader::FrameReader(const std::string& path, const InputOptions& options) : path_(path) {
+  std::error_code ec;
+  pc2_ = LowerExtension(path) == ".pc2" && fs::is_regular_file(path, ec);
+  if (!pc2_) {
+    head_ = ReadAnimation(path, options);
+    return;
+  }
+  CheckFps(path, options);
+  info_ = ReadPc2Info(path);
+  head_.vertex_count = info_.points;
+  head_.frame_count = info_.samples;
+  head_.triangles = Pc2Topology(path, options, info_.points);
+  head_.fps = options.fps;
+  head_.source = path;
+}
+
+Animation FrameReader::Read(uint32_t first, uint32_t count) const {
+  if (!pc2_) return SliceFrames(head_, first, count);  // validated whole by ReadAnimation
+  Animation a;
+  a.vertex_count = head_.vertex_count;
+  a.frame_count = count;
+  a.triangles = head_.triangles;
+  a.fps = head_.fps;
+  a.source = head_.source;
+  const size_t frame_floats = size_t(head_.vertex_count) * 3;
+  a.positions.resize(frame_floats * count);
+  ReadPc2Frames(path_, info_, first, count, a.positions.data());
+  for (size_t i = 0; i < a.positions.size(); ++i)
+    if (!std::isfinite(a.positions[i]))
+      throw Error(path_ + ": non-finite coordinate at frame " + std::to_string(first + i / frame_floats) +
+                  ", vertex " + std::to_string(i % frame_floats / 3));
   Validate(a);
   return a;
 }

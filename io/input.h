@@ -4,6 +4,8 @@
 #pragma once
 #include <string>
 
+#include "io/pc2.h"
+
 #include "codec/common/animation.h"
 
 namespace mpca::io {
@@ -15,5 +17,23 @@ struct InputOptions {
 };
 
 Animation ReadAnimation(const std::string& path, const InputOptions& options);
+
+// An input read a range of frames at a time: PC2 caches from the file on
+// each call (memory is one range, not the sequence); other inputs are read
+// whole once and sliced. Each range is validated with frame numbers of the
+// whole input.
+class FrameReader {
+ public:
+  FrameReader(const std::string& path, const InputOptions& options);
+  uint32_t vertex_count() const { return head_.vertex_count; }
+  uint32_t frame_count() const { return head_.frame_count; }
+  Animation Read(uint32_t first, uint32_t count) const;
+
+ private:
+  std::string path_;
+  bool pc2_ = false;
+  Pc2Info info_;
+  Animation head_;   // counts, triangles, fps and source; all frames unless pc2_
+};
 
 }  // namespace mpca::io

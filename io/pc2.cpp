@@ -18,7 +18,7 @@ uint32_t LoadU32(const char* p) {
 }
 }  // namespace
 
-Animation ReadPc2(const std::string& path) {
+Pc2Info ReadPc2Info(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(path + ": cannot open");
   const uint64_t size = uint64_t(in.tellg());
@@ -44,12 +44,25 @@ Animation ReadPc2(const std::string& path) {
                 std::to_string(samples) + " samples (" +
                 (expected == UINT64_MAX ? std::string("more than 2^64") : std::to_string(expected)) +
                 " bytes) but the file has " + std::to_string(size) + " bytes");
-  Animation a;
-  a.vertex_count = uint32_t(points);
-  a.frame_count = uint32_t(samples);
-  a.positions.resize(size_t(points) * samples * 3);
-  if (!in.read(reinterpret_cast<char*>(a.positions.data()), std::streamsize(size - kHeaderSize)))
+  return {uint32_t(points), uint32_t(samples)};
+}
+
+void ReadPc2Frames(const std::string& path, const Pc2Info& info, uint32_t first, uint32_t count, float* out) {
+  if (uint64_t(first) + count > info.samples) throw Error(path + ": frames past the end of the cache");
+  std::ifstream in(path, std::ios::binary);
+  const uint64_t frame_bytes = uint64_t(info.points) * 12;
+  in.seekg(std::streamoff(kHeaderSize + uint64_t(first) * frame_bytes));
+  if (!in || !in.read(reinterpret_cast<char*>(out), std::streamsize(frame_bytes * count)))
     throw Error(path + ": read error");
+}
+
+Animation ReadPc2(const std::string& path) {
+  const Pc2Info info = ReadPc2Info(path);
+  Animation a;
+  a.vertex_count = info.points;
+  a.frame_count = info.samples;
+  a.positions.resize(size_t(info.points) * info.samples * 3);
+  ReadPc2Frames(path, info, 0, info.samples, a.positions.data());
   a.source = path;
   return a;
 }

@@ -49,6 +49,27 @@ TEST_P(CorpusRoundTrip, MeetsTargetAndKeepsOrder) {
   }
 }
 
+// Time windows on every entry (the corpus has no long clip, so three
+// windows are forced): the whole decoded sequence meets the target.
+TEST_P(CorpusRoundTrip, InThreeWindowsMeetsTarget) {
+  MPCA_REQUIRE_CORPUS();
+  const std::string name = GetParam();
+  Animation a = io::ReadAnimation(EntryPc2(name), {});
+  if (a.frame_count < 3) GTEST_SKIP() << name << " has fewer than three frames";
+  for (double target : {0.5, 0.1}) {
+    EncodeOptions o;
+    o.target_error = target;
+    o.window = int((a.frame_count + 2) / 3);
+    EncodeResult r = Encode(a, o);
+    ASSERT_EQ(r.bytes[8], 3) << name << ": not a windowed file";
+    EXPECT_TRUE(r.target_met) << name;
+    const Animation d = DecodeAnimation(r.bytes, name);
+    EXPECT_LE(MeasureError(a, d.positions.data()).kg_percent, target) << name;
+    std::printf("[ windows] %-20s target %.1f%%: %8zu bytes in 3 windows, %.3f bpvf\n", name.c_str(), target,
+                r.bytes.size(), Bpvf(r.bytes.size(), a.vertex_count, a.frame_count));
+  }
+}
+
 // The list is read when the test program starts; without the corpus a
 // single placeholder case reports the skip.
 INSTANTIATE_TEST_SUITE_P(Entries, CorpusRoundTrip, ::testing::ValuesIn([] {

@@ -85,12 +85,21 @@ const std::vector<uint8_t>& PartsFile() {
   return bytes;
 }
 
+// A released version 3.0 file: three time windows of the demo creature.
+const std::vector<uint8_t>& WindowsFile() {
+  static const std::vector<uint8_t> bytes =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-medium-windows-v3.0.mpca");
+  return bytes;
+}
+
 // Robustness tests run on a file of each version.
 class EachVersion : public ::testing::TestWithParam<int> {
  protected:
-  const std::vector<uint8_t>& File() const { return GetParam() == 1 ? SmallFile() : PartsFile(); }
+  const std::vector<uint8_t>& File() const {
+    return GetParam() == 1 ? SmallFile() : GetParam() == 2 ? PartsFile() : WindowsFile();
+  }
 };
-INSTANTIATE_TEST_SUITE_P(Versions, EachVersion, ::testing::Values(1, 2),
+INSTANTIATE_TEST_SUITE_P(Versions, EachVersion, ::testing::Values(1, 2, 3),
                          [](const auto& info) { return "v" + std::to_string(info.param); });
 
 }  // namespace
@@ -336,7 +345,7 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
     EXPECT_EQ(enc::CanonicalTriangles(decoded.triangles), enc::CanonicalTriangles(original.triangles));
     ++checked;
   }
-  EXPECT_GE(checked, 2);
+  EXPECT_GE(checked, 3);
 }
 
 // Reference vectors: each released file decodes to exactly the frames whose
@@ -385,7 +394,7 @@ TEST(Conformance, DecodedFramesMatchTheReferenceVectors) {
   for (const auto& entry : fs::directory_iterator(dir))
     if (entry.path().extension() == ".mpca")
       EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " has no reference vector";
-  EXPECT_GE(checked, 2);
+  EXPECT_GE(checked, 3);
 }
 
 // spec 4.1: `packed` is exactly one zstd frame that declares its content

@@ -1,5 +1,9 @@
 // The command-line tools as a user runs them: exit codes, one-line errors,
 // no partial outputs, inputs never overwritten.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstring>
 #include <cstdio>
@@ -337,4 +341,56 @@ TEST(Tools, AlignOptionIsHonoured) {
   ToolRun contradiction = Tool("mpca-enc " + dir + "/c.pc2 -o " + dir + "/x.mpca --no-align --align affine");
   EXPECT_NE(contradiction.exit_code, 0);
   EXPECT_EQ(Lines(contradiction.err), 1u) << contradiction.err;
+}
+
+// A PC2 cache coded in windows is read a window at a time; the file is the
+// one the library writes from the whole sequence in memory, and mpca-info
+// names its windows. glTF export of it is refused by name.
+TEST(Tools, WindowedEncodeReadsThePc2InWindowsWithTheSameBytes) {
+  const std::string dir = test::TempDir("windows");
+  Animation creature = test::MediumCreature();  // 120 frames
+  io::WritePc2(dir + "/m.pc2", creature);
+  io::WriteObjFrame(dir + "/m.obj", creature, 0);
+  ToolRun r = Tool("mpca-enc " + dir + "/m.pc2 -o " + dir + "/w.mpca --window 40 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["target_met"].get<bool>());
+  EncodeOptions o;
+  o.window = 40;
+  o.source_name = "m.pc2";
+  creature.source = dir + "/m.pc2";
+  EXPECT_EQ(io::ReadFileBytes(dir + "/w.mpca"), Encode(creature, o).bytes);
+  const auto info = nlohmann::json::parse(Tool("mpca-info " + dir + "/w.mpca --json").out);
+  EXPECT_EQ(info["windows"].get<uint32_t>(), 3u) << info.dump();
+  EXPECT_EQ(info["method"].get<std::string>(), "time windows");
+  ToolRun glb = Tool("mpca-dec " + dir + "/w.mpca -o " + dir + "/w.glb");
+  EXPECT_NE(glb.exit_code, 0);
+  EXPECT_NE(glb.err.find("time-windowed"), std::string::npos) << glb.err;
+  EXPECT_FALSE(fs::exists(dir + "/w.glb"));
+}
+
+// Memory follows the window, not the sequence: the same mesh for ten times
+// the frames, coded in the same windows, peaks within 1.3x (each mpca-enc
+// is its own child process, measured by wait4).
+TEST(Tools, WindowedEncodeMemoryDoesNotGrowWithTheSequence) {
+  const std::string dir = test::TempDir("long");
+  long peak_kib[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string frames = i == 0 ? "400" : "4000";
+    ASSERT_EQ(Tool("mpca-gen --kind biped --resolution 16 --frames " + frames + " -o " + dir + "/b" + frames + ".pc2")
+                  .exit_code, 0);
+    const std::string cmd = std::string(MPCA_TOOLS_DIR) + "/mpca-enc " + dir + "/b" + frames + ".pc2 -o " + dir +
+                            "/b" + frames + ".mpca -q --window 100";
+    const pid_t child = fork();
+    if (child == 0) {
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int status = 0;
+    struct rusage usage {};
+    ASSERT_EQ(wait4(child, &status, 0, &usage), child);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+    peak_kib[i] = usage.ru_maxrss;
+  }
+  std::printf("[ memory ] 400 frames: %ld KiB, 4000 frames: %ld KiB peak (windows of 100)\n", peak_kib[0], peak_kib[1]);
+  EXPECT_LE(double(peak_kib[1]), 1.3 * double(peak_kib[0]));
 }

@@ -85,7 +85,11 @@ nlohmann::json DescribeFile(const std::vector<uint8_t>& bytes, const std::string
     j["fps"] = info.frames_per_second;
     j["components"] = info.component_count;
     j["parts"] = info.part_count;
-    j["method"] = info.method == format::kMethodPca ? "pca" : info.method == format::kMethodParts ? "parts" : "unknown";
+    j["method"] = info.method == format::kMethodPca     ? "pca"
+                  : info.method == format::kMethodParts   ? "parts"
+                  : info.method == format::kMethodWindows ? "time windows"
+                                                          : "unknown";
+    j["windows"] = info.window_count;  // parts below are the first window's
     // Per-part errors are measured by the encoder and kept in metadata.
     std::vector<double> part_errors;
     if (meta.contains("part_kg_percent")) {

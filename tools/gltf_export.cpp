@@ -265,6 +265,11 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
                             const GltfExportOptions& options) {
   OpenedModel opened(bytes);
   const dec::Model& m = opened.model;
+  // Each window would need its own targets, maps and joints switched on for
+  // its frames only; not mapped yet, so refused by name rather than guessed.
+  if (m.window_count > 0)
+    throw Error(path + ": glTF export of a time-windowed (version 3) file is not supported yet; "
+                "re-encode with --window 0, or decode to .pc2");
   const uint32_t n = m.vertex_count, frames = m.frame_count;
   GltfExportReport report;
 

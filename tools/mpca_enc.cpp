@@ -1,10 +1,12 @@
 // mpca-enc: encode an animated mesh into an .mpca file.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 
 #include "codec/enc/encoder.h"
+#include "codec/enc/enc_windows.h"
 #include "corpus/generator.h"
 #include "io/file_util.h"
 #include "io/input.h"
@@ -30,6 +32,11 @@ int main(int argc, char** argv) {
   app.add_option("--topology", topology, "OBJ with the faces of a PC2 input (default: the .obj beside it)");
   std::string align = "auto";
   int threads = 0;
+  int window = -1;
+  app.add_option("--window", window,
+                 "frames per time window (a version 3 file; each window has its own parts, PCA and maps): "
+                 "0 = the whole sequence; default: whole up to 1024 frames, else 512")
+      ->check(CLI::Range(0, 1 << 24));
   app.add_option("--align", align,
                  "maps that remove global motion: auto (chosen by rate, per file and per part), none, similarity "
                  "(rotation, translation and scale), affine (default auto)")
@@ -69,6 +76,9 @@ int main(int argc, char** argv) {
     tools::Progress progress("mpca-enc", !quiet && (verbose || tools::StderrIsTerminal()));
     const auto start = std::chrono::steady_clock::now();
     progress("reading " + input);
+    // PC2 caches are read a window at a time when the sequence is coded in
+    // windows, so memory follows the window, not the sequence length.
+    std::unique_ptr<io::FrameReader> reader;
     Animation animation;
     if (demo && input == "generated:creature") {
       animation = corpus::GenerateCreature(corpus::DemoCreature());
@@ -77,8 +87,11 @@ int main(int argc, char** argv) {
       in.topology = topology;
       in.fps = fps;
       in.clip = clip;
-      animation = io::ReadAnimation(input, in);
+      reader = std::make_unique<io::FrameReader>(input, in);
     }
+    const uint32_t windowed =
+        reader && reader->vertex_count() > 1 ? enc::ChooseWindow(reader->frame_count(), window) : 0;
+    if (reader && !windowed) animation = reader->Read(0, reader->frame_count());
     EncodeOptions options;
     options.target_error = target;
     options.bases = bases;
@@ -88,6 +101,7 @@ int main(int argc, char** argv) {
                     : align == "affine"          ? Alignment::kAffine
                                                  : Alignment::kAuto;
     options.threads = threads;
+    options.window = window;
     options.method = method == "pca" ? Method::kPca : Method::kMotion;
     options.passes = passes;
     options.overlap = overlap;
@@ -103,11 +117,20 @@ int main(int argc, char** argv) {
     tools::EncodeSummary summary;
     summary.input = input;
     summary.output = output;
-    summary.vertices = animation.vertex_count;
-    summary.frames = animation.frame_count;
-    summary.triangles = uint32_t(animation.triangle_count());
     summary.target_error = target;
-    summary.result = Encode(animation, options);
+    if (windowed) {
+      summary.vertices = reader->vertex_count();
+      summary.frames = reader->frame_count();
+      summary.triangles = uint32_t(reader->Read(0, 1).triangle_count());
+      summary.result = enc::EncodeWindows(
+          reader->frame_count(), [&](uint32_t first, uint32_t count) { return reader->Read(first, count); },
+          options, windowed);
+    } else {
+      summary.vertices = animation.vertex_count;
+      summary.frames = animation.frame_count;
+      summary.triangles = uint32_t(animation.triangle_count());
+      summary.result = Encode(animation, options);
+    }
     // A file that misses the error the user asked for is not written
     // unless asked: a silent miss is worse than no file.
     if (!summary.result.target_met && !best_effort) {

@@ -39,4 +39,17 @@ void Validate(const Animation& a) {
                   std::to_string(a.vertex_count));
 }
 
+Animation SliceFrames(const Animation& a, uint32_t first, uint32_t count) {
+  Animation s;
+  s.vertex_count = a.vertex_count;
+  s.frame_count = count;
+  s.fps = a.fps;
+  s.source = a.source;
+  s.triangles = a.triangles;
+  const size_t frame = size_t(a.vertex_count) * 3;
+  s.positions.assign(a.positions.begin() + ptrdiff_t(first * frame),
+                     a.positions.begin() + ptrdiff_t((size_t(first) + count) * frame));
+  return s;
+}
+
 }  // namespace mpca

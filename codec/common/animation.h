@@ -30,6 +30,9 @@ struct Animation {
 // The animation of the given vertices only (in that order), without faces.
 Animation SubAnimation(const Animation& animation, const std::vector<uint32_t>& vertices);
 
+// Frames [first, first + count) with the same faces, rate and source.
+Animation SliceFrames(const Animation& animation, uint32_t first, uint32_t count);
+
 // Throws Error naming the first problem: no vertices or frames, a size that
 // disagrees with the counts, a non-finite coordinate (with its frame and
 // vertex), a triangle index out of range, a non-positive frame rate.

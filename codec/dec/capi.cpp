@@ -11,6 +11,7 @@
 struct mpca_decoder {
   mpca::dec::Memory memory;
   mpca::dec::Model model;
+  mpca::dec::OpenOptions options;  // kept for mpca_decoder_append
 };
 
 namespace {
@@ -33,6 +34,12 @@ uint64_t FrameSpan(const mpca::dec::Model& m, size_t stride) {
   return m.vertex_count ? CheckedSpan(uint64_t(m.vertex_count - 1), stride, 12) : 0;
 }
 
+// The model whose parts mpca_decoder_part describes: the file's, or the
+// first window's in a version 3 file.
+const mpca::dec::Model& PartsModel(const mpca_decoder* d) {
+  return d->model.window_count ? d->model.windows[0] : d->model;
+}
+
 template <class T>
 T Tighten(T requested, T ceiling) { return requested != 0 && requested < ceiling ? requested : ceiling; }
 }  // namespace
@@ -49,6 +56,7 @@ const char* mpca_status_string(mpca_status status) {
     case MPCA_ERROR_INVALID_ARGUMENT: return "invalid argument";
     case MPCA_ERROR_OUT_OF_RANGE: return "frame out of range";
     case MPCA_ERROR_BUFFER_TOO_SMALL: return "output buffer too small";
+    case MPCA_ERROR_NOT_YET_LOADED: return "frame not loaded yet (streaming)";
     case MPCA_ERROR_NOT_MPCA: return "not an mpca file (bad signature)";
     case MPCA_ERROR_UNSUPPORTED_VERSION: return "unsupported major version";
     case MPCA_ERROR_TRUNCATED: return "truncated file";
@@ -66,13 +74,17 @@ const char* mpca_status_string(mpca_status status) {
   return "unknown status";
 }
 
-mpca_status mpca_decoder_create(const void* data, size_t size, const mpca_allocator* allocator,
-                                const mpca_limits* limits, mpca_decoder** out) {
+}  // extern "C"
+
+namespace {
+mpca_status Create(const void* data, size_t size, const mpca_allocator* allocator, const mpca_limits* limits,
+                   bool streaming, mpca_decoder** out) {
   if (out == nullptr) return MPCA_ERROR_INVALID_ARGUMENT;
   *out = nullptr;
   if (data == nullptr && size != 0) return MPCA_ERROR_INVALID_ARGUMENT;
   if (allocator && (!allocator->alloc || !allocator->free)) return MPCA_ERROR_INVALID_ARGUMENT;
   mpca::dec::OpenOptions options;
+  options.streaming = streaming;
   uint64_t max_memory = kDefaultMaxMemory;
   if (limits) {
     options.max_vertices = Tighten(limits->max_vertices, options.max_vertices);
@@ -84,7 +96,7 @@ mpca_status mpca_decoder_create(const void* data, size_t size, const mpca_alloca
   mpca::dec::Memory bootstrap(allocator, max_memory);
   void* raw = bootstrap.Raw(sizeof(mpca_decoder));
   if (!raw) return bootstrap.status();
-  mpca_decoder* d = new (raw) mpca_decoder{bootstrap, {}};
+  mpca_decoder* d = new (raw) mpca_decoder{bootstrap, {}, options};
   mpca_status s;
   try {
     s = mpca::dec::OpenModel(static_cast<const uint8_t*>(data), size, options, d->memory, &d->model);
@@ -99,6 +111,30 @@ mpca_status mpca_decoder_create(const void* data, size_t size, const mpca_alloca
   }
   *out = d;
   return MPCA_OK;
+}
+}  // namespace
+
+extern "C" {
+
+mpca_status mpca_decoder_create(const void* data, size_t size, const mpca_allocator* allocator,
+                                const mpca_limits* limits, mpca_decoder** out) {
+  return Create(data, size, allocator, limits, false, out);
+}
+
+mpca_status mpca_decoder_create_streaming(const void* data, size_t size, const mpca_allocator* allocator,
+                                          const mpca_limits* limits, mpca_decoder** out) {
+  return Create(data, size, allocator, limits, true, out);
+}
+
+mpca_status mpca_decoder_append(mpca_decoder* d, const void* data, size_t size) {
+  if (!d || (data == nullptr && size != 0)) return MPCA_ERROR_INVALID_ARGUMENT;
+  try {
+    return mpca::dec::AppendChunks(static_cast<const uint8_t*>(data), size, d->options, d->memory, &d->model);
+  } catch (const std::bad_alloc&) {
+    return MPCA_ERROR_OUT_OF_MEMORY;
+  } catch (...) {
+    return MPCA_ERROR_MALFORMED;
+  }
 }
 
 void mpca_decoder_destroy(mpca_decoder* d) {
@@ -123,17 +159,27 @@ mpca_status mpca_decoder_info(const mpca_decoder* d, mpca_info* out) {
   out->version_minor = m.version_minor;
   out->method = m.method;
   // Any maps count: the mesh's global ones or a part's own (a file whose
-  // every part has its own maps has no global ALGN but is aligned).
-  bool aligned = m.aligned;
-  for (uint32_t p = 0; p < m.part_count; ++p) aligned |= m.parts[p].alignment != nullptr;
+  // every part has its own maps has no global ALGN but is aligned), in any
+  // window opened.
+  bool aligned = false;
+  auto any_maps = [&aligned](const mpca::dec::Model& model) {
+    aligned |= model.aligned;
+    for (uint32_t p = 0; p < model.part_count; ++p) aligned |= model.parts[p].alignment != nullptr;
+  };
+  any_maps(m);
+  for (uint32_t w = 0; w < m.windows_loaded; ++w) any_maps(m.windows[w]);
   out->aligned = aligned ? 1 : 0;
+  out->part_count = PartsModel(d).part_count;
+  out->window_count = m.window_count ? m.window_count : 1;
+  out->frames_available = mpca::dec::FramesAvailable(m);
   return MPCA_OK;
 }
 
 mpca_status mpca_decoder_part(const mpca_decoder* d, uint32_t index, mpca_part_info* out) {
   if (!d || !out) return MPCA_ERROR_INVALID_ARGUMENT;
-  if (index >= d->model.part_count) return MPCA_ERROR_OUT_OF_RANGE;
-  const mpca::dec::Part& p = d->model.parts[index];
+  const mpca::dec::Model& m = PartsModel(d);
+  if (index >= m.part_count) return MPCA_ERROR_OUT_OF_RANGE;
+  const mpca::dec::Part& p = m.parts[index];
   std::memset(out, 0, sizeof *out);
   out->vertex_count = p.vertex_count;
   out->shared_vertex_count = p.shared_count;
@@ -146,8 +192,9 @@ mpca_status mpca_decoder_part(const mpca_decoder* d, uint32_t index, mpca_part_i
 mpca_status mpca_decoder_part_vertices(const mpca_decoder* d, uint32_t index, uint32_t* vertices,
                                        size_t capacity) {
   if (!d || !vertices) return MPCA_ERROR_INVALID_ARGUMENT;
-  if (index >= d->model.part_count) return MPCA_ERROR_OUT_OF_RANGE;
-  const mpca::dec::Part& p = d->model.parts[index];
+  const mpca::dec::Model& m = PartsModel(d);
+  if (index >= m.part_count) return MPCA_ERROR_OUT_OF_RANGE;
+  const mpca::dec::Part& p = m.parts[index];
   if (capacity < p.vertex_count) return MPCA_ERROR_BUFFER_TOO_SMALL;
   for (uint32_t i = 0; i < p.vertex_count; ++i) vertices[i] = p.vertices ? p.vertices[i] : i;
   return MPCA_OK;
@@ -179,6 +226,7 @@ mpca_status mpca_decoder_decode_frames(const mpca_decoder* d, uint32_t first, ui
     return MPCA_ERROR_OUT_OF_RANGE;
   const uint64_t need = span == kNoBuffer ? kNoBuffer : CheckedSpan(uint64_t(count - 1), frame_stride_bytes, span);
   if (need == kNoBuffer || buffer_bytes < need) return MPCA_ERROR_BUFFER_TOO_SMALL;
+  if (first + count > mpca::dec::FramesAvailable(m)) return MPCA_ERROR_NOT_YET_LOADED;
   for (uint32_t j = 0; j < count; ++j)
     mpca::dec::ReconstructFrame(m, first + j, positions + uint64_t(j) * (frame_stride_bytes / 4),
                                 stride_bytes / 4);
@@ -200,6 +248,7 @@ mpca_status mpca_decoder_decode_time(const mpca_decoder* d, double seconds, floa
   const uint32_t frame0 = uint32_t(position);  // <= last after the clamp
   const float alpha = float(position - frame0);
   const uint32_t frame1 = alpha > 0 ? frame0 + 1 : frame0;
+  if (frame1 >= mpca::dec::FramesAvailable(m)) return MPCA_ERROR_NOT_YET_LOADED;
   mpca::dec::ReconstructBetween(m, frame0, frame1, alpha, positions, stride_bytes / 4);
   return MPCA_OK;
 }

@@ -36,6 +36,19 @@ struct Model {
   uint32_t* triangles = nullptr;
   Part* parts = nullptr;
   uint32_t part_count = 0;
+
+  // Version 3: time windows in frame order. Window w is a version 1 or 2
+  // model of frames [window_first[w], window_first[w] + windows[w].frame_count)
+  // that shares this model's triangles; this model has no parts of its own.
+  Model* windows = nullptr;
+  uint32_t* window_first = nullptr;
+  uint64_t* window_offset = nullptr;  // file offset of each WIND chunk (WNDX)
+  uint64_t* window_size = nullptr;    // and its framed size
+  uint32_t window_count = 0;          // declared in HEAD and WNDX
+  uint32_t windows_loaded = 0;        // opened so far: all, unless streaming
+  uint64_t next_offset = 0;           // streaming: the file offset of the next byte appended
+  bool ended = true;                  // the end chunk has been read
+  bool shares_triangles = false;      // a window: `triangles` belongs to the outer model
 };
 
 struct OpenOptions {
@@ -43,6 +56,11 @@ struct OpenOptions {
   uint32_t max_frames = 1u << 24;
   uint32_t max_triangles = 1u << 25;
   bool verify_crc = true;  // false only in tests that exercise the payload parsers
+  bool streaming = false;  // version 3: a prefix ending after whole chunks opens; AppendChunks adds the rest
+  // Set when opening a version 3 window's stream: the outer file's model,
+  // whose N, T, fps and triangles the window must use (no TOPO or META).
+  const Model* outer = nullptr;
+  uint32_t outer_frames = 0;  // the window's frame count from WNDX
 };
 
 // Parses and validates a whole file, filling `model` with arrays from
@@ -51,6 +69,20 @@ struct OpenOptions {
 mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& options,
                       Memory& memory, Model* model);
 void FreeModel(Memory& memory, Model* model);
+
+// HEAD's fields (version set in `model` first), checked against the limits.
+mpca_status ParseHeader(const format::ChunkView& chunk, const OpenOptions& options, Model* model);
+
+// Version 3 (dec_windows.cpp): opening, and appending the chunks that follow
+// a streamed prefix (whole chunks, continuing at model->next_offset).
+mpca_status OpenWindowedModel(const uint8_t* data, size_t size, const OpenOptions& options, Memory& memory,
+                              Model* model);
+mpca_status AppendChunks(const uint8_t* data, size_t size, const OpenOptions& options, Memory& memory,
+                         Model* model);
+// Frames that can be reconstructed now (all, unless a stream is still arriving).
+uint32_t FramesAvailable(const Model& model);
+// The model that holds `frame` (the window, for version 3) and the frame's index in it.
+const Model& ModelOfFrame(const Model& model, uint32_t frame, uint32_t* local);
 
 // Frame `frame` into out + i * stride_floats (i < vertex_count, 3 floats
 // each). No allocation; the caller has checked `frame`.

@@ -1,6 +1,6 @@
 // Frame reconstruction: per part, the seed paper's Equation 1 followed by
 // the part's inverse alignment,
-//   p_i = L_k (mean_i + sum_j c_kj e_ij) + t_k ,
+//   p_i = A_k (mean_i + sum_j c_kj e_ij) + t_k ,
 // and the parts' blend at shared vertices, out_v = sum_p w_pv p_pv.
 // A fractional time blends the positions of its two frames (not their
 // coefficients, which would bend under the affine map).
@@ -43,10 +43,11 @@ inline void Apply(const float* map, const float* q, float* x) {
 
 // Reconstructs `part` at (1 - alpha) * frame0 + alpha * frame1 (frame1 is
 // not read when alpha == 0); with `blend`, adds weight * position into out
-// (which the caller zeroed), otherwise stores positions. The map and the
-// store share one pass over the block, as the single-frame path is the hot one.
+// (which the caller zeroed), scaled by `scale`, otherwise stores positions.
+// The map and the store share one pass over the block, as the single-frame
+// path is the hot one.
 void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t frame1,
-                     float alpha, bool blend, float* out, size_t stride) {
+                     float alpha, bool blend, float scale, float* out, size_t stride) {
   float block[3 * kBlock], second[3 * kBlock];
   const float* map0 = MapOf(m, part, frame0);
   const float* map1 = MapOf(m, part, frame1);
@@ -65,7 +66,7 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
       const uint32_t v = part.vertices ? part.vertices[begin + i] : begin + i;
       float* p = out + uint64_t(v) * stride;
       if (blend) {
-        const float w = part.weights ? part.weights[begin + i] : 1.0f;
+        const float w = (part.weights ? part.weights[begin + i] : 1.0f) * scale;
         p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
       } else {
         p[0] = x[0]; p[1] = x[1]; p[2] = x[2];
@@ -74,10 +75,8 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
   }
 }
 
-}  // namespace
-
-void ReconstructBetween(const Model& m, uint32_t frame0, uint32_t frame1, float alpha, float* out,
-                        size_t stride) {
+// One version 1 or 2 model (a whole file, or a version 3 window).
+void ReconstructModel(const Model& m, uint32_t frame0, uint32_t frame1, float alpha, float* out, size_t stride) {
   const bool blend = !(m.part_count == 1 && m.parts[0].vertices == nullptr);
   if (blend)
     for (uint32_t v = 0; v < m.vertex_count; ++v) {
@@ -85,7 +84,27 @@ void ReconstructBetween(const Model& m, uint32_t frame0, uint32_t frame1, float 
       p[0] = p[1] = p[2] = 0.0f;
     }
   for (uint32_t p = 0; p < m.part_count; ++p)
-    ReconstructPart(m, m.parts[p], frame0, frame1, alpha, blend, out, stride);
+    ReconstructPart(m, m.parts[p], frame0, frame1, alpha, blend, 1.0f, out, stride);
+}
+
+}  // namespace
+
+void ReconstructBetween(const Model& m, uint32_t frame0, uint32_t frame1, float alpha, float* out,
+                        size_t stride) {
+  uint32_t local0, local1;
+  const Model& window0 = ModelOfFrame(m, frame0, &local0);
+  const Model& window1 = ModelOfFrame(m, frame1, &local1);
+  if (&window0 == &window1) return ReconstructModel(window0, local0, local1, alpha, out, stride);
+  // Across a window boundary each window reconstructs its own frame:
+  // out = (1 - alpha) x0 + alpha x1, without scratch (spec 5, version 3).
+  ReconstructModel(window0, local0, local0, 0.0f, out, stride);
+  const float keep = 1.0f - alpha;
+  for (uint32_t v = 0; v < m.vertex_count; ++v) {
+    float* p = out + uint64_t(v) * stride;
+    p[0] *= keep; p[1] *= keep; p[2] *= keep;
+  }
+  for (uint32_t p = 0; p < window1.part_count; ++p)
+    ReconstructPart(window1, window1.parts[p], local1, local1, 0.0f, true, alpha, out, stride);
 }
 
 void ReconstructFrame(const Model& m, uint32_t frame, float* out, size_t stride) {

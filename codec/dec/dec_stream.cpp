@@ -1,6 +1,7 @@
 // Opening a stream: walk the chunks, check the header against the limits,
 // then decode each table with sizes fixed by the header and the part table.
 #include <cmath>
+#include <cstring>
 #include <initializer_list>
 
 #include "codec/dec/dec_int_stream.h"
@@ -48,29 +49,6 @@ mpca_status Collect(void* context, const ChunkView& chunk) {
   }
   if (chunk.type == format::kChunkEnd) return MPCA_OK;
   return (chunk.flags & format::kChunkFlagCritical) ? MPCA_ERROR_UNKNOWN_CRITICAL_CHUNK : MPCA_OK;
-}
-
-mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Model* m) {
-  if (chunk.length < format::kHeaderPayloadSize) return MPCA_ERROR_MALFORMED;
-  format::ByteReader in(chunk.payload, chunk.length);
-  m->vertex_count = in.U32();
-  m->frame_count = in.U32();
-  m->triangle_count = in.U32();
-  m->fps = in.F32();
-  m->method = in.U8();
-  uint8_t flags = in.U8();
-  in.U16();  // reserved
-  m->component_count = in.U32();
-  m->aligned = (flags & format::kHeaderFlagAligned) != 0;
-  // Later minor versions may append fields: the rest of the payload is ignored.
-  const uint8_t expected_method = m->version_major == 1 ? format::kMethodPca : format::kMethodParts;
-  if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
-  if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
-  if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
-  if (m->vertex_count > options.max_vertices || m->frame_count > options.max_frames ||
-      m->triangle_count > options.max_triangles)
-    return MPCA_ERROR_LIMIT_EXCEEDED;
-  return MPCA_OK;
 }
 
 // Interleaves planar runs (all x, then all y, then all z): the stream keeps
@@ -236,8 +214,39 @@ mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity,
 
 }  // namespace
 
+mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Model* m) {
+  if (chunk.length < format::kHeaderPayloadSize) return MPCA_ERROR_MALFORMED;
+  format::ByteReader in(chunk.payload, chunk.length);
+  m->vertex_count = in.U32();
+  m->frame_count = in.U32();
+  m->triangle_count = in.U32();
+  m->fps = in.F32();
+  m->method = in.U8();
+  uint8_t flags = in.U8();
+  in.U16();  // reserved
+  m->component_count = in.U32();
+  m->aligned = (flags & format::kHeaderFlagAligned) != 0;
+  // Later minor versions may append fields: the rest of the payload is ignored.
+  const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
+                                  : m->version_major == 2 ? format::kMethodParts
+                                                          : format::kMethodWindows;
+  if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
+  if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
+  if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
+  if (m->vertex_count > options.max_vertices || m->frame_count > options.max_frames ||
+      m->triangle_count > options.max_triangles)
+    return MPCA_ERROR_LIMIT_EXCEEDED;
+  return MPCA_OK;
+}
+
 mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& options,
                       Memory& memory, Model* m) {
+  // Version 3 has its own chunk set (windows); its windows are 1.0 or 2.0 streams.
+  if (data && size >= format::kFileHeaderSize && std::memcmp(data, format::kMagic, sizeof format::kMagic) == 0 &&
+      data[8] == 3 && data[9] == 0) {
+    if (options.outer) return MPCA_ERROR_MALFORMED;  // a window is a version 1 or 2 stream
+    return OpenWindowedModel(data, size, options, memory, m);
+  }
   Chunks chunks;
   format::WalkOptions walk;
   walk.verify_crc = options.verify_crc;
@@ -247,8 +256,11 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
   const bool parts = version.major >= 2;
+  const Model* outer = options.outer;
+  // A window's stream uses the outer file's connectivity and metadata.
+  if (outer && (chunks.seen[kTopo] || chunks.seen[kMeta])) return MPCA_ERROR_MALFORMED;
   for (int slot : {kHead, kTopo, kMean, kBases, kCoef})
-    if (!chunks.seen[slot]) return MPCA_ERROR_MISSING_CHUNK;
+    if (!chunks.seen[slot] && !(slot == kTopo && outer)) return MPCA_ERROR_MISSING_CHUNK;
   if (parts != chunks.seen[kParts]) return parts ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
   if (!parts && chunks.seen[kPartAlign]) return MPCA_ERROR_MALFORMED;  // PALN is a version 2 chunk
   if ((s = ParseHeader(chunks.slot[kHead], options, m)) != MPCA_OK) return s;
@@ -257,11 +269,19 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     return m->aligned ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
 
   const uint32_t n = m->vertex_count, frames = m->frame_count;
-  // The triangle table is allocated only after Draco has decoded that many
-  // faces, so a header cannot make the decoder reserve memory on its own.
-  if ((s = DecodeTopology(chunks.slot[kTopo].payload, chunks.slot[kTopo].length, n,
-                          m->triangle_count, memory, &m->triangles, &m->topology_coder)) != MPCA_OK)
+  if (outer) {
+    if (n != outer->vertex_count || m->triangle_count != outer->triangle_count || m->fps != outer->fps ||
+        frames != options.outer_frames)
+      return MPCA_ERROR_MALFORMED;
+    m->triangles = outer->triangles;
+    m->topology_coder = outer->topology_coder;
+    m->shares_triangles = true;
+  } else if ((s = DecodeTopology(chunks.slot[kTopo].payload, chunks.slot[kTopo].length, n, m->triangle_count,
+                                 memory, &m->triangles, &m->topology_coder)) != MPCA_OK) {
+    // The triangle table is allocated only after Draco has decoded that many
+    // faces, so a header cannot make the decoder reserve memory on its own.
     return s;
+  }
   if (m->aligned) {
     format::ByteReader in(chunks.slot[kAlign].payload, chunks.slot[kAlign].length);
     if ((s = DecodeMaps(in, frames, false, memory, &m->alignment)) != MPCA_OK) return s;
@@ -305,6 +325,16 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
 }
 
 void FreeModel(Memory& memory, Model* m) {
+  for (uint32_t w = 0; m->windows && w < m->window_count; ++w) FreeModel(memory, &m->windows[w]);
+  memory.Free(m->windows);
+  memory.Free(m->window_first);
+  memory.Free(m->window_offset);
+  memory.Free(m->window_size);
+  m->windows = nullptr;
+  m->window_first = nullptr;
+  m->window_offset = nullptr;
+  m->window_size = nullptr;
+  m->window_count = m->windows_loaded = 0;
   for (uint32_t p = 0; m->parts && p < m->part_count; ++p) {
     Part& part = m->parts[p];
     for (void* array : {static_cast<void*>(part.vertices), static_cast<void*>(part.weights),
@@ -314,7 +344,7 @@ void FreeModel(Memory& memory, Model* m) {
   }
   memory.Free(m->parts);
   memory.Free(m->alignment);
-  memory.Free(m->triangles);
+  if (!m->shares_triangles) memory.Free(m->triangles);
   m->parts = nullptr;
   m->part_count = 0;
   m->alignment = nullptr;

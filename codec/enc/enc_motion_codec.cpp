@@ -23,6 +23,7 @@
 #include "codec/enc/enc_target.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
+#include "codec/enc/enc_windows.h"
 
 namespace mpca {
 namespace {
@@ -519,6 +520,18 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
 }  // namespace
 
 EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
+  // Long sequences in time windows, each through this function again. A
+  // one-vertex mesh is not windowed (its KG falls back to a spread that
+  // does not add over windows).
+  if (const uint32_t window = enc::ChooseWindow(a.frame_count, o.window); window && a.vertex_count > 1) {
+    Validate(a);
+    auto slice = [&a](uint32_t first, uint32_t count) { return SliceFrames(a, first, count); };
+    EncodeResult r = enc::EncodeWindows(a.frame_count, slice, o, window);
+    // In memory the whole decoded file is measured too: what a decoder gets.
+    r.error = MeasureError(a, DecodeAnimation(r.bytes, "windowed file").positions.data());
+    r.target_met = r.target_met && r.error.kg_percent <= o.target_error;
+    return r;
+  }
   // A fixed K is a single-pass notion: parts choose their own k.
   if (o.method == Method::kPca || o.bases > 0) return EncodePca(a, o);
   // Where the decomposition does not pay, the single-pass file is kept; the

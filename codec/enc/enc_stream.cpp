@@ -82,17 +82,19 @@ std::vector<uint8_t> WriteStream(const StreamContents& c) {
   file.AddChunk(kChunkBases, true, bases.bytes());
   file.AddChunk(kChunkCoefficients, true, coefficients.bytes());
   if (any_maps) file.AddChunk(kChunkPartAlignment, true, part_maps.bytes());
-  if (!c.metadata.empty()) {
-    ByteWriter meta;
-    for (const auto& [key, value] : c.metadata) {
-      meta.U16(uint16_t(key.size()));
-      meta.String(key);
-      meta.U32(uint32_t(value.size()));
-      meta.String(value);
-    }
-    file.AddChunk(kChunkMetadata, false, meta.bytes());
-  }
+  if (!c.metadata.empty()) file.AddChunk(kChunkMetadata, false, MetadataPayload(c.metadata));
   return file.Finish();
+}
+
+std::vector<uint8_t> MetadataPayload(const std::vector<std::pair<std::string, std::string>>& entries) {
+  format::ByteWriter meta;
+  for (const auto& [key, value] : entries) {
+    meta.U16(uint16_t(key.size()));
+    meta.String(key);
+    meta.U32(uint32_t(value.size()));
+    meta.String(value);
+  }
+  return meta.Take();
 }
 
 std::vector<std::pair<std::string, std::string>> EncoderMetadata(const std::string& source, double target_error) {

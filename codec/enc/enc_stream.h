@@ -37,6 +37,8 @@ struct StreamContents {
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);
+// A META payload (spec 4.7) holding `entries` in order.
+std::vector<uint8_t> MetadataPayload(const std::vector<std::pair<std::string, std::string>>& entries);
 
 // The metadata every encoder writes: source name (when known), encoder
 // version and the KG target.

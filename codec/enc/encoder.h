@@ -37,6 +37,10 @@ struct EncodeOptions {
   int overlap = 1;          // motion: rings of shared, blended vertices on part borders (bench/results.md)
   bool part_alignment = true;  // motion: give parts their own maps where that measures smaller
   enc::MotionOptions motion;
+  // Frames per time window (version 3 files): -1 = by sequence length
+  // (whole up to 1024 frames, else windows of 512; bench/results.md), 0 =
+  // the whole sequence, F = windows of at most F frames.
+  int window = -1;
   int threads = 0;      // worker threads for independent candidates; 0 = all cores. Output is the same for any count.
   int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
   std::string source_name;  // written to metadata (a base name, not a path)

@@ -39,6 +39,7 @@ typedef enum mpca_status {
   MPCA_ERROR_INVALID_ARGUMENT = 1,
   MPCA_ERROR_OUT_OF_RANGE = 2,      /* frame index or time outside the sequence */
   MPCA_ERROR_BUFFER_TOO_SMALL = 3,
+  MPCA_ERROR_NOT_YET_LOADED = 4,    /* a streamed file's frame whose window has not been appended yet */
   /* container errors */
   MPCA_ERROR_NOT_MPCA = 10,         /* signature missing */
   MPCA_ERROR_UNSUPPORTED_VERSION = 11, /* newer major version */
@@ -92,8 +93,11 @@ typedef struct mpca_info {
   float frames_per_second;
   uint16_t version_major;
   uint16_t version_minor;
-  uint8_t method;           /* 0 = single-pass PCA, 1 = per-part PCA */
+  uint8_t method;           /* 0 = single-pass PCA, 1 = per-part PCA, 2 = time windows (version 3) */
   uint8_t aligned;          /* 1 when any maps are applied: the global ALGN or a part's own PALN */
+  uint32_t window_count;    /* time windows: 1 unless version 3 (component_count sums them; parts
+                               are the first window's) */
+  uint32_t frames_available; /* frames decodable now: frame_count, unless a stream is arriving */
 } mpca_info;
 
 /* Parses and validates a whole file held in memory. The caller keeps
@@ -105,6 +109,21 @@ MPCA_API mpca_status mpca_decoder_create(const void* data, size_t size,
                                          const mpca_limits* limits,
                                          mpca_decoder** out);
 MPCA_API void mpca_decoder_destroy(mpca_decoder* decoder);
+
+/* Streaming (version 3 files, whose time windows follow the header): opens a
+ * prefix of the file that ends after whole chunks and holds at least the
+ * first window, so playback can start before the rest arrives. Frames of
+ * windows not yet appended give MPCA_ERROR_NOT_YET_LOADED. A complete file,
+ * or a version 1 or 2 file, opens as with mpca_decoder_create. */
+MPCA_API mpca_status mpca_decoder_create_streaming(const void* data, size_t size,
+                                                   const mpca_allocator* allocator,
+                                                   const mpca_limits* limits,
+                                                   mpca_decoder** out);
+/* Adds the bytes that follow what the decoder has read: whole chunks (one
+ * or more windows, then the end chunk). On an error, the chunks before the
+ * bad one stay accepted and the next append continues after them. Not to be
+ * called while another thread decodes with the same decoder. */
+MPCA_API mpca_status mpca_decoder_append(mpca_decoder* decoder, const void* data, size_t size);
 
 MPCA_API mpca_status mpca_decoder_info(const mpca_decoder* decoder, mpca_info* out);
 

@@ -11,7 +11,11 @@ if [ ! -d "$js/node_modules/three" ] || [ ! -d "$js/node_modules/gltf-validator"
 fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/mpca-players.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-files=("$source"/corpus/conformance/*.mpca "$source"/corpus/golden/*.mpca)
+# Time-windowed (3.0) files have no glTF mapping yet (mpca-dec refuses them).
+files=()
+for f in "$source"/corpus/conformance/*.mpca "$source"/corpus/golden/*.mpca; do
+  case $f in *-v3.*) ;; *) files+=("$f") ;; esac
+done
 if [ -n "$corpus" ] && [ -f "$corpus/CesiumMan/CesiumMan.glb" ]; then
   # Parts with their own maps and blended borders: the correction targets.
   "$tools/mpca-enc" -q "$corpus/CesiumMan/CesiumMan.glb" -o "$work/CesiumMan.mpca"
