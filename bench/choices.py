@@ -19,10 +19,9 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CORPUS = os.path.join(os.path.dirname(ROOT), "shared", "corpus")
-ENTRIES = ["chickenCrossing", "horse-gallop", "pcow", "flag", "walker", "CesiumMan", "Fox",
-           "AnimatedMorphSphere", "MorphStressTest", "RiggedSimple", "AnimatedMorphCube"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
+
 FAMILIES = ["rigid-pieces", "biped", "quadruped", "waves", "flag", "drape", "soft-body", "noisy-still",
             "near-still"]
 CONFIGS = [
@@ -85,16 +84,7 @@ def main():
     table = "\n".join(lines) + "\n"
     print(table)
     if write:
-        results = os.path.join(ROOT, "bench", "results.md")
-        text = open(results, encoding="utf-8").read()
-        begin, end = "<!-- choices:begin (bench/choices.py) -->\n", "<!-- choices:end -->\n"
-        if begin not in text:
-            raise SystemExit("bench/results.md has no choices markers")
-        head, rest = text.split(begin, 1)
-        _, tail = rest.split(end, 1)
-        with open(results, "w", encoding="utf-8") as f:
-            f.write(head + begin + table + end + tail)
-
+        replace_section(os.path.join(ROOT, "bench", "results.md"), "choices", table, "bench/choices.py")
 
 if __name__ == "__main__":
     main()

@@ -93,6 +93,28 @@ OpenFile Open(benchmark::State& state) {
   return file;
 }
 
+// What one frame's reconstruction must touch and compute (section 5 of the
+// spec): each part reads its mean and k_p bases (3 n_p floats each), its k_p
+// coefficients and a 12-float map, and, in a multi-part file, a vertex id
+// and a weight per vertex; it writes 3 floats per vertex. Multiply-adds:
+// 3 n_p k_p for the bases (the map's 9 per vertex are counted too).
+struct FrameWork {
+  double bytes = 0, madds = 0;
+};
+FrameWork WorkOf(const OpenFile& file) {
+  FrameWork w;
+  const mpca_info& info = file.info;
+  for (uint32_t p = 0; p < info.part_count; ++p) {
+    mpca_part_info part;
+    mpca_decoder_part(file.decoder.get(), p, &part);
+    const double n = part.vertex_count, k = part.component_count;
+    w.bytes += 4 * (3 * n * (k + 1) + k + 12 + (info.part_count > 1 ? 2 * n : 0));
+    w.madds += 3 * n * k + 9 * n;
+  }
+  w.bytes += 12.0 * info.vertex_count;  // the output
+  return w;
+}
+
 void BM_DecodeFrame(benchmark::State& state) {
   OpenFile file = Open(state);
   if (!file.decoder) return;
@@ -106,6 +128,9 @@ void BM_DecodeFrame(benchmark::State& state) {
     frame = (frame + 1) % info.frame_count;
   }
   state.counters["K"] = info.component_count;
+  const FrameWork work = WorkOf(file);
+  state.counters["bytes_touched"] = work.bytes;
+  state.counters["madds"] = work.madds;
   state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * double(state.iterations()), benchmark::Counter::kIsRate);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(out.size() * 4));
 }
@@ -143,6 +168,7 @@ void BM_DecodeSequence(benchmark::State& state) {
       mpca_decoder_decode_frame(d, f, out.data() + size_t(f) * info.vertex_count * 3, 12, size_t(info.vertex_count) * 12);
     benchmark::DoNotOptimize(out.data());
   }
+  state.counters["frames"] = info.frame_count;
   state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * info.frame_count * double(state.iterations()),
                                                     benchmark::Counter::kIsRate);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(out.size() * 4));
@@ -177,6 +203,53 @@ void BM_RooflineEigenProduct(benchmark::State& state) {
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(rows * 4));
 }
 BENCHMARK(BM_RooflineEigenProduct);
+
+// The machine's limits, measured here (speed_table.py divides): read
+// bandwidth over a working set as large as one frame's tables (so from the
+// same cache level as a decode that plays the clip), bandwidth to memory
+// for writes of a whole decoded sequence's size, and the multiply-add rate
+// of portable code the compiler vectorizes (64 independent accumulators).
+void BM_RooflineReadFrameSet(benchmark::State& state) {
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  const size_t floats = size_t(WorkOf(file).bytes / 4);
+  std::vector<float> data(floats, 1.0f);
+  float acc[16] = {};
+  for (auto _ : state) {
+    for (size_t i = 0; i + 16 <= floats; i += 16)
+      for (int j = 0; j < 16; ++j) acc[j] += data[i + size_t(j)];
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(floats * 4));
+}
+BENCHMARK(BM_RooflineReadFrameSet);
+
+void BM_RooflineWriteSequence(benchmark::State& state) {
+  const size_t floats = size_t(Input().vertex_count) * 3 * Input().frame_count;
+  std::vector<float> out(floats);
+  float value = 0;
+  for (auto _ : state) {
+    value += 1.0f;
+    for (size_t i = 0; i < floats; ++i) out[i] = value;
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(floats * 4));
+}
+BENCHMARK(BM_RooflineWriteSequence)->Unit(benchmark::kMillisecond);
+
+void BM_RooflineMultiplyAdd(benchmark::State& state) {
+  constexpr int kLanes = 64, kSteps = 1024;  // 16 SSE vectors: enough chains to hide latency
+  float acc[kLanes], x[kLanes];
+  for (int j = 0; j < kLanes; ++j) acc[j] = 0.0f, x[j] = 1.0f + 1e-7f * float(j);
+  for (auto _ : state) {
+    for (int step = 0; step < kSteps; ++step)
+      for (int j = 0; j < kLanes; ++j) acc[j] = acc[j] * 0.999f + x[j];
+    benchmark::DoNotOptimize(acc);
+  }
+  state.counters["madds/s"] = benchmark::Counter(double(kLanes) * kSteps * double(state.iterations()),
+                                                 benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RooflineMultiplyAdd);
 
 void BM_RooflineMemcpy(benchmark::State& state) {
   const size_t bytes = size_t(Input().vertex_count) * 12;

@@ -16,7 +16,9 @@ import math
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_common import ROOT, replace_section  # noqa: E402
+
 METHODS = ["pca", "pca-affine", "motion3", "iframe-pframe", "draco-per-frame", "float32-zstd"]
 ORDER = ["chickenCrossing", "CesiumMan", "walker", "Fox", "horse-gallop", "pcow", "flag", "AnimatedMorphSphere",
          "MorphStressTest", "RiggedSimple", "AnimatedMorphCube"]
@@ -60,15 +62,7 @@ def main():
     print(table)
     if "--no-write" in sys.argv:
         return
-    readme = os.path.join(ROOT, "README.md")
-    text = open(readme, encoding="utf-8").read()
-    begin, end = "<!-- rd-table:begin (bench/rd_table.py) -->\n", "<!-- rd-table:end -->\n"
-    if begin not in text:
-        raise SystemExit("README.md has no rd-table markers")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    open(readme, "w", encoding="utf-8").write(head + begin + table + end + tail)
-
+    replace_section(os.path.join(ROOT, "README.md"), "rd-table", table, "bench/rd_table.py")
 
 if __name__ == "__main__":
     main()

@@ -372,6 +372,13 @@ TEST(Tools, WindowedEncodeReadsThePc2InWindowsWithTheSameBytes) {
 // the frames, coded in the same windows, peaks within 1.3x (each mpca-enc
 // is its own child process, measured by wait4).
 TEST(Tools, WindowedEncodeMemoryDoesNotGrowWithTheSequence) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine holds freed memory: peak RSS is not the program's";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "AddressSanitizer's quarantine holds freed memory: peak RSS is not the program's";
+#endif
+#endif
   const std::string dir = test::TempDir("long");
   long peak_kib[2];
   for (int i = 0; i < 2; ++i) {

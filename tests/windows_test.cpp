@@ -83,7 +83,7 @@ double FrameMaxError(const Animation& input, const Animation& decoded, uint32_t 
 TEST(Windows, DefaultKeepsSequencesUpTo1024FramesWhole) {
   EXPECT_EQ(enc::ChooseWindow(400, -1), 0u);
   EXPECT_EQ(enc::ChooseWindow(1024, -1), 0u);
-  EXPECT_EQ(enc::ChooseWindow(1025, -1), 512u);
+  EXPECT_EQ(enc::ChooseWindow(1025, -1), 1024u);
   EXPECT_EQ(enc::ChooseWindow(300, 0), 0u);
   EXPECT_EQ(enc::ChooseWindow(300, 300), 0u);  // one window is the whole sequence
   EXPECT_EQ(enc::WindowLengths(1025, 512), (std::vector<uint32_t>{342, 342, 341}));

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   int window = -1;
   app.add_option("--window", window,
                  "frames per time window (a version 3 file; each window has its own parts, PCA and maps): "
-                 "0 = the whole sequence; default: whole up to 1024 frames, else 512")
+                 "0 = the whole sequence; default: whole up to 1024 frames, else windows of up to 1024")
       ->check(CLI::Range(0, 1 << 24));
   app.add_option("--align", align,
                  "maps that remove global motion: auto (chosen by rate, per file and per part), none, similarity "

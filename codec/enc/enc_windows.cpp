@@ -15,13 +15,16 @@
 namespace mpca::enc {
 namespace {
 
-// Sequences up to this long are coded whole; longer ones in windows of
-// kDefaultWindow frames. Measured (bench/results.md "Time windows"): on the
-// generated 10 000-frame clips, 512-frame windows are within a few percent
-// of the best length tried (128 to 2048), and whole sequences of up to 1024
-// frames are never larger than their windowed files.
+// Sequences up to this long are coded whole; longer ones in windows of at
+// most kDefaultWindow frames. Measured (bench/results.md "Time windows",
+// bench/windows.py): on 3000-frame generated clips the file shrinks with
+// every doubling of the window (each window pays for its own bases): size
+// over the whole clip's, geometric mean of five kinds, 12.4x at 128 frames,
+// 6.7x at 256, 3.8x at 512, 2.2x at 1024; the whole clip took 43 to 436 s
+// against 24 to 76 s in 1024-frame windows. So the longest window whose
+// memory and time stay bounded: 1024 frames, and whole up to that.
 constexpr uint32_t kWholeUpTo = 1024;
-constexpr uint32_t kDefaultWindow = 512;
+constexpr uint32_t kDefaultWindow = 1024;
 
 struct RawChunk {
   uint32_t type;

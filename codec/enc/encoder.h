@@ -38,7 +38,7 @@ struct EncodeOptions {
   bool part_alignment = true;  // motion: give parts their own maps where that measures smaller
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
-  // (whole up to 1024 frames, else windows of 512; bench/results.md), 0 =
+  // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =
   // the whole sequence, F = windows of at most F frames.
   int window = -1;
   int threads = 0;      // worker threads for independent candidates; 0 = all cores. Output is the same for any count.
