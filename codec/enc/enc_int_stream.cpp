@@ -50,21 +50,56 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
 }
 
 double Entropy(const std::vector<int32_t>& residuals) {
-  // Count runs of equal values in a sorted copy: O(n log n) with no table
-  // to clear, which matters for the many short arrays of the allocation.
-  std::vector<int32_t> sorted = residuals;
-  std::sort(sorted.begin(), sorted.end());
+  // Zero-order entropy from the count of each value, summed in increasing
+  // value order (so the figure, and every choice made from it, is the same
+  // however the counts are found). Small magnitudes, nearly all of them,
+  // are counted in a table; the rest, and short arrays, by sorting. The
+  // sort alone took 28 % of a single-pass encode of chickenCrossing.
+  constexpr int32_t kRange = 4096;
+  const double n = double(residuals.size());
   double bits = 0;
   size_t symbols = 0;
-  const double n = double(sorted.size());
-  for (size_t i = 0; i < sorted.size();) {
-    size_t j = i + 1;
-    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
-    const double count = double(j - i);
-    bits -= count * std::log2(count / n);
+  auto add = [&](size_t count) {
+    bits -= double(count) * std::log2(double(count) / n);
     ++symbols;
-    i = j;
+  };
+  auto add_sorted = [&](const std::vector<int32_t>& sorted) {
+    for (size_t i = 0; i < sorted.size();) {
+      size_t j = i + 1;
+      while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+      add(j - i);
+      i = j;
+    }
+  };
+  if (residuals.size() < 256) {
+    std::vector<int32_t> sorted = residuals;
+    std::sort(sorted.begin(), sorted.end());
+    add_sorted(sorted);
+    return bits + 16.0 * double(symbols);  // a rough price for the symbol table
   }
+  thread_local std::vector<uint32_t> table(2 * kRange + 1, 0);
+  std::vector<int32_t> below, above;
+  int32_t lo = kRange, hi = -kRange;
+  for (int32_t v : residuals) {
+    if (v < -kRange) {
+      below.push_back(v);
+    } else if (v > kRange) {
+      above.push_back(v);
+    } else {
+      ++table[size_t(v + kRange)];
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  std::sort(below.begin(), below.end());
+  std::sort(above.begin(), above.end());
+  add_sorted(below);
+  for (int32_t v = lo; v <= hi; ++v) {
+    uint32_t& count = table[size_t(v + kRange)];
+    if (count) add(count);
+    count = 0;  // left clear for the next call
+  }
+  add_sorted(above);
   return bits + 16.0 * double(symbols);  // a rough price for the symbol table
 }
 
