@@ -16,7 +16,7 @@ endfunction()
 
 mpca_test(format_test format_test.cpp chunk_edit.cpp test_support.cpp)
 mpca_test(codec_test codec_test.cpp test_support.cpp)
-mpca_test(capi_test capi_test.cpp test_support.cpp)
+mpca_test(capi_test capi_test.cpp chunk_edit.cpp test_support.cpp)
 mpca_test(corrupt_file_test corrupt_file_test.cpp chunk_edit.cpp test_support.cpp)
 find_package(Threads REQUIRED)
 find_package(zstd 1.5 REQUIRED CONFIG)

@@ -12,6 +12,8 @@
 
 #include "codec/enc/encoder.h"
 #include "mpca/mpca.h"
+#include "format/format_shared.h"
+#include "tests/chunk_edit.h"
 #include "tests/test_support.h"
 
 using namespace mpca;
@@ -298,7 +300,7 @@ TEST_P(BothFiles, MemoryLimitCountsLiveBytesExactly) {
 
 // mpca_info.aligned says whether any maps are applied: with every part on
 // its own maps there is no global ALGN, and the file is still aligned.
-TEST_P(BothFiles, TriangleLimitIsHonoured) {
+TEST_P(BothFiles, TriangleLimitIsCheckedBeforeDraco) {
   const std::vector<uint8_t>& bytes = File();
   Decoder open(bytes);
   const uint32_t t = open.info.triangle_count;
@@ -312,6 +314,14 @@ TEST_P(BothFiles, TriangleLimitIsHonoured) {
   limits.max_triangles = t - 1;
   EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_LIMIT_EXCEEDED);
   EXPECT_EQ(d, nullptr);
+  // Checked before Draco runs: with garbage in TOPO the limit still names
+  // the refusal (Draco would give TOPOLOGY).
+  test::RawFile garbage = test::SplitChunks(bytes);
+  std::vector<uint8_t>& topo = garbage.chunks[size_t(test::FindChunk(garbage, format::kChunkTopology))].payload;
+  for (size_t i = 5; i < topo.size(); ++i) topo[i] = uint8_t(i * 131);
+  const std::vector<uint8_t> forged = test::JoinChunks(garbage);
+  EXPECT_EQ(mpca_decoder_create(forged.data(), forged.size(), nullptr, nullptr, &d), MPCA_ERROR_TOPOLOGY);
+  EXPECT_EQ(mpca_decoder_create(forged.data(), forged.size(), nullptr, &limits, &d), MPCA_ERROR_LIMIT_EXCEEDED);
   limits = {};
   limits.reserved = 1;  // a field this version does not know: refused, not ignored
   EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_INVALID_ARGUMENT);

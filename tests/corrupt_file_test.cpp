@@ -117,6 +117,16 @@ TEST_P(EachFile, EveryByteFlippedReachesTheParsersWithoutCrc) {
   EXPECT_GT(refused, cases / 4);  // the parsers, not just the CRC, catch damage
 }
 
+// Offsets of the part table's counts: the part count, then each entry's
+// vertex and component counts (entries of 9 bytes after the count).
+std::vector<size_t> PartCountOffsets(const std::vector<uint8_t>& payload) {
+  uint32_t parts;
+  std::memcpy(&parts, payload.data(), 4);
+  std::vector<size_t> offsets = {0};
+  for (uint32_t p = 0; p < parts; ++p) offsets.insert(offsets.end(), {4 + 9 * size_t(p), 8 + 9 * size_t(p)});
+  return offsets;
+}
+
 TEST_P(EachFile, HugeCountsStayWithinTheCallersMemoryLimit) {
   const RawFile file = SplitChunks(File());
   ASSERT_EQ(file.chunks[0].type, format::kChunkHeader);
@@ -141,9 +151,12 @@ TEST_P(EachFile, HugeCountsStayWithinTheCallersMemoryLimit) {
   // PART (version 2): the part count and each part's vertex and component counts.
   const int part = FindChunk(file, format::kChunkParts);
   if (part >= 0)
-    for (size_t offset = 0; offset + 4 <= file.chunks[size_t(part)].payload.size() && offset < 40; offset += 1) {
+    for (size_t offset : PartCountOffsets(file.chunks[size_t(part)].payload)) {
       RawFile bomb = file;
-      const uint32_t value = 0x7FFFFFFFu;
+      // A count the limits allow (the file's own vertex count), so only the
+      // check against the chunk sizes can refuse it before allocating.
+      uint32_t value;
+      std::memcpy(&value, file.chunks[0].payload.data(), 4);
       std::memcpy(bomb.chunks[size_t(part)].payload.data() + offset, &value, 4);
       TrackingAllocator tracking;
       EXPECT_NE(Open(JoinChunks(bomb), &limits, &tracking), MPCA_OK) << "PART offset " << offset;
@@ -223,16 +236,21 @@ TEST_P(EachFile, GarbageInTheDracoPayload) {
   for (int trial = 0; trial < 300; ++trial) {
     RawFile bad = file;
     std::vector<uint8_t>& p = bad.chunks[size_t(topo)].payload;
+    // Damage inside the Draco bitstream (after the coder byte and
+    // draco_size, which is rewritten to fit), so Draco itself meets it.
+    constexpr size_t kDraco = 5;
     switch (trial % 3) {
-      case 0:  // random bytes after the coder byte
-        for (size_t i = 1; i < p.size(); ++i) p[i] = uint8_t(random());
+      case 0:  // random bytes
+        for (size_t i = kDraco; i < p.size(); ++i) p[i] = uint8_t(random());
         break;
       case 1:  // a few bytes changed
-        for (int k = 0; k < 4; ++k) p[1 + random() % (p.size() - 1)] ^= uint8_t(1 + random() % 255);
+        for (int k = 0; k < 4; ++k) p[kDraco + random() % (p.size() - kDraco)] ^= uint8_t(1 + random() % 255);
         break;
       default:  // cut short
-        p.resize(1 + random() % (payload.size() - 1));
+        p.resize(kDraco + random() % (payload.size() - kDraco));
     }
+    const uint32_t draco_size = uint32_t(p.size() - kDraco);
+    std::memcpy(p.data() + 1, &draco_size, 4);
     const mpca_status s = Open(JoinChunks(bad));
     // Random or cut-short bytes never make a valid mesh of T faces; a few
     // changed bytes may (Draco has no checksum), so those may open.

@@ -239,7 +239,9 @@ TEST(Container, HugeHeaderCountsAreRefusedBeforeAllocating) {
   auto chunks = Chunks(SmallFile());
   for (int field : {0, 1, 2, 5}) {  // vertices, frames, triangles, components
     auto bomb = chunks;
-    uint32_t huge = 0xFFFFFFF0u;
+    // Within the default limits (2^24 vertices and frames), so the limit
+    // check cannot be what refuses it: tables of 2^20 would need megabytes.
+    uint32_t huge = 1u << 20;
     std::memcpy(bomb[0].payload.data() + (field == 5 ? 20 : 4 * field), &huge, 4);
     const std::vector<uint8_t> bytes = Build(bomb);
     test::TrackingAllocator tracking;

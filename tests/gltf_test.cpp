@@ -219,6 +219,11 @@ TEST(Gltf, CoordinateLimitIsCheckedBeforeReadingMeshes) {
   const std::string dir = test::TempDir("gltf-limit");
   const std::string path = WriteAnimatedTriangle(dir);
   json j = Load(path);
+  // POSITION itself is broken where only reading it finds out (its sparse
+  // indices name a missing view; the count checks pass), as is a target.
+  j["accessors"][0]["sparse"] = {{"count", 1},
+                                 {"indices", {{"bufferView", 99}, {"componentType", 5125}}},
+                                 {"values", {{"bufferView", 0}}}};
   j["accessors"].push_back({{"bufferView", 99}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}});
   j["meshes"][0]["primitives"][0]["targets"] = json::array({{{"POSITION", j["accessors"].size() - 1}}});
   Save(path, j);

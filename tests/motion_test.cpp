@@ -152,7 +152,7 @@ TEST(MotionCodec, FallsBackToOnePartWhereDecompositionDoesNotPay) {
   mpca_decoder_destroy(d);
   EXPECT_EQ(info.part_count, 1u);
   EXPECT_EQ(info.version_major, 1);
-  EXPECT_EQ(r.bytes.size(), single.bytes.size());
+  EXPECT_EQ(r.bytes, single.bytes);
   EXPECT_LE(MeasureError(a, DecodeAnimation(r.bytes, "fallback").positions.data()).kg_percent, 0.5);
 }
 

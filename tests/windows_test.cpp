@@ -193,11 +193,16 @@ TEST(Windows, StreamedPrefixPlaysItsWindowsAndTakesTheRestByAppending) {
   EXPECT_EQ(mpca_decoder_append(streamed.get(), bad.data(), bad.size()), MPCA_ERROR_CRC_MISMATCH);
   mpca_decoder_info(streamed.get(), &info);
   EXPECT_EQ(info.frames_available, 100u);
+  // Half a chunk is refused as truncated; bytes_read says where to resume.
+  EXPECT_EQ(mpca_decoder_append(streamed.get(), file.data() + prefix, (ends[4] - prefix) / 2), MPCA_ERROR_TRUNCATED);
+  mpca_decoder_info(streamed.get(), &info);
+  EXPECT_EQ(info.bytes_read, prefix);
   // The rest, a chunk at a time.
   for (size_t c = 4; c < ends.size(); ++c)
     ASSERT_EQ(mpca_decoder_append(streamed.get(), file.data() + ends[c - 1], ends[c] - ends[c - 1]), MPCA_OK) << c;
   mpca_decoder_info(streamed.get(), &info);
   EXPECT_EQ(info.frames_available, 300u);
+  EXPECT_EQ(info.bytes_read, file.size());
   for (uint32_t f : {100u, 199u, 200u, 299u}) {
     ASSERT_EQ(mpca_decoder_decode_frame(streamed.get(), f, got.data(), 12, floats * 4), MPCA_OK);
     ASSERT_EQ(mpca_decoder_decode_frame(whole.get(), f, want.data(), 12, floats * 4), MPCA_OK);
@@ -226,10 +231,27 @@ TEST(Windows, ForgedIndexAndWindowsAreRefused) {
     bad.chunks[size_t(index)].payload[4] ^= 1;
     EXPECT_EQ(status(bad), MPCA_ERROR_MALFORMED);
   }
-  {  // a window dropped (offsets then disagree)
+  {  // a window dropped (the next one's offset then disagrees)
     test::RawFile bad = file;
     bad.chunks.erase(bad.chunks.begin() + index + 2);
-    EXPECT_NE(status(bad), MPCA_OK);
+    EXPECT_EQ(status(bad), MPCA_ERROR_MALFORMED);
+  }
+  {  // the last window dropped and the index made to agree: one missing at MEND
+    test::RawFile bad = file;
+    bad.chunks.erase(bad.chunks.begin() + index + 3);
+    FixIndex(bad);
+    EXPECT_EQ(status(bad), MPCA_ERROR_MISSING_CHUNK);
+  }
+  {  // more windows than frames
+    test::RawFile bad = file;
+    const uint32_t many = 301;
+    std::memcpy(bad.chunks[0].payload.data() + 24, &many, 4);
+    EXPECT_EQ(status(bad), MPCA_ERROR_MALFORMED);
+  }
+  {  // HEAD's component count is not the windows' sum (checked at MEND)
+    test::RawFile bad = file;
+    bad.chunks[0].payload[20] ^= 1;
+    EXPECT_EQ(status(bad), MPCA_ERROR_MALFORMED);
   }
   {  // the seek table twice
     test::RawFile bad = file;

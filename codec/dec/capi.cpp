@@ -172,6 +172,7 @@ mpca_status mpca_decoder_info(const mpca_decoder* d, mpca_info* out) {
   out->part_count = PartsModel(d).part_count;
   out->window_count = m.window_count ? m.window_count : 1;
   out->frames_available = mpca::dec::FramesAvailable(m);
+  out->bytes_read = m.next_offset;
   return MPCA_OK;
 }
 

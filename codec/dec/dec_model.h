@@ -46,8 +46,9 @@ struct Model {
   uint64_t* window_size = nullptr;    // and its framed size
   uint32_t window_count = 0;          // declared in HEAD and WNDX
   uint32_t windows_loaded = 0;        // opened so far: all, unless streaming
-  uint64_t next_offset = 0;           // streaming: the file offset of the next byte appended
+  uint64_t next_offset = 0;           // bytes of the file read (streaming: where the next append starts)
   bool ended = true;                  // the end chunk has been read
+  bool seen_metadata = false;         // version 3: a META has been read (at most one, across appends)
   bool shares_triangles = false;      // a window: `triangles` belongs to the outer model
 };
 

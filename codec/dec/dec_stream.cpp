@@ -247,6 +247,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     if (options.outer) return MPCA_ERROR_MALFORMED;  // a window is a version 1 or 2 stream
     return OpenWindowedModel(data, size, options, memory, m);
   }
+  m->next_offset = size;  // a version 1 or 2 file is read whole
   Chunks chunks;
   format::WalkOptions walk;
   walk.verify_crc = options.verify_crc;

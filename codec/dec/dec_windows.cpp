@@ -19,19 +19,21 @@ struct Walk {
   const OpenOptions* options;
   Memory* memory;
   Model* m;
-  bool seen_head = false, seen_topo = false, seen_index = false, seen_meta = false;
+  bool seen_head = false, seen_topo = false, seen_index = false;
   uint64_t accepted_end = 0;  // file offset just past the last chunk accepted
 };
 
 mpca_status ParseIndex(const ChunkView& chunk, Memory& memory, Model* m) {
   const uint32_t w = m->window_count;
   if (uint64_t(chunk.length) != uint64_t(w) * format::kWindowEntrySize) return MPCA_ERROR_MALFORMED;
-  m->windows = memory.Array<Model>(w);
+  // Each array is made valid before the next is asked for: FreeModel walks
+  // `windows` on any failure.
+  if (!(m->windows = memory.Array<Model>(w))) return memory.status();
+  for (uint32_t i = 0; i < w; ++i) m->windows[i] = Model();
   m->window_first = memory.Array<uint32_t>(w);
   m->window_offset = memory.Array<uint64_t>(w);
   m->window_size = memory.Array<uint64_t>(w);
-  if (!m->windows || !m->window_first || !m->window_offset || !m->window_size) return memory.status();
-  for (uint32_t i = 0; i < w; ++i) m->windows[i] = Model();
+  if (!m->window_first || !m->window_offset || !m->window_size) return memory.status();
   format::ByteReader in(chunk.payload, chunk.length);
   uint64_t next_frame = 0, next_offset = chunk.offset + format::kChunkHeaderSize + chunk.length +
                                          format::kChunkTrailerSize;
@@ -105,8 +107,8 @@ mpca_status VisitChunk(Walk& walk, const ChunkView& chunk) {
       if (!walk.seen_index) return MPCA_ERROR_MISSING_CHUNK;
       return OpenWindow(chunk, *walk.options, *walk.memory, m);
     case format::kChunkMetadata:
-      if (walk.seen_meta) return MPCA_ERROR_DUPLICATE_CHUNK;
-      walk.seen_meta = true;
+      if (m->seen_metadata) return MPCA_ERROR_DUPLICATE_CHUNK;  // across appends too
+      m->seen_metadata = true;
       return MPCA_OK;
     case format::kChunkEnd: {
       if (m->windows_loaded != m->window_count) return MPCA_ERROR_MISSING_CHUNK;
@@ -125,7 +127,9 @@ mpca_status VisitChunk(Walk& walk, const ChunkView& chunk) {
 mpca_status Visit(void* context, const ChunkView& chunk) {
   Walk& walk = *static_cast<Walk*>(context);
   const mpca_status s = VisitChunk(walk, chunk);
-  if (s == MPCA_OK)
+  // The end chunk counts as read only once the walker has checked it
+  // (empty, nothing after it): see the callers.
+  if (s == MPCA_OK && chunk.type != format::kChunkEnd)
     walk.accepted_end = chunk.offset + format::kChunkHeaderSize + chunk.length + format::kChunkTrailerSize;
   return s;
 }
@@ -155,7 +159,7 @@ mpca_status OpenWindowedModel(const uint8_t* data, size_t size, const OpenOption
 mpca_status AppendChunks(const uint8_t* data, size_t size, const OpenOptions& options, Memory& memory,
                          Model* m) {
   if (m->window_count == 0 || m->ended) return MPCA_ERROR_INVALID_ARGUMENT;  // nothing more can follow
-  Walk walk{&options, &memory, m, true, true, true, false, m->next_offset};
+  Walk walk{&options, &memory, m, true, true, true, m->next_offset};
   format::WalkOptions walk_options;
   walk_options.verify_crc = options.verify_crc;
   walk_options.allow_unterminated = true;
@@ -163,8 +167,8 @@ mpca_status AppendChunks(const uint8_t* data, size_t size, const OpenOptions& op
   const mpca_status s =
       format::WalkChunks(data, size, size_t(m->next_offset), false, walk_options, Visit, &walk, &ended);
   // Chunks before a bad one stay accepted (their windows usable); the next
-  // append continues after the last accepted chunk.
-  m->next_offset = walk.accepted_end;
+  // append continues after the last accepted chunk (mpca_info.bytes_read).
+  m->next_offset = s == MPCA_OK ? m->next_offset + size : walk.accepted_end;
   if (s == MPCA_OK) m->ended = ended;
   return s;
 }

@@ -92,8 +92,12 @@ EncodeResult EncodeWindows(uint32_t frames, const FrameSlicer& slice, const Enco
   total.bytes = writer.Finish();
   total.error = sums.Report();
   total.target_met = total.target_met && total.error.kg_percent <= o.target_error;
+  // The assembly is checked by opening its head and first window as a
+  // stream: memory stays that of one window (each window was decoded and
+  // measured when it was encoded; Encode's in-memory path decodes the whole).
   mpca_decoder* check = nullptr;
-  if (mpca_decoder_create(total.bytes.data(), total.bytes.size(), nullptr, nullptr, &check) != MPCA_OK)
+  const size_t first_window_end = writer.FirstWindowEnd();
+  if (mpca_decoder_create_streaming(total.bytes.data(), first_window_end, nullptr, nullptr, &check) != MPCA_OK)
     throw Error("internal: the windowed file does not open");
   mpca_decoder_destroy(check);
   return total;
@@ -145,6 +149,7 @@ std::vector<uint8_t> WindowedWriter::Finish() {
                     (framing + format::kWindowEntrySize * count);
   format::ByteWriter index;
   uint32_t first = 0;
+  first_window_end_ = size_t(offset + framing + windows_[0].stream.size());
   for (const Window& w : windows_) {
     index.U32(first);
     index.U32(w.frames);

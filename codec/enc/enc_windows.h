@@ -40,8 +40,11 @@ class WindowedWriter {
   // A version 1 or 2 file of the next window's frames (all windows share N, T, fps).
   void Add(const std::vector<uint8_t>& window_file);
   std::vector<uint8_t> Finish();
+  // After Finish: the file offset just past the first window's chunk.
+  size_t FirstWindowEnd() const { return first_window_end_; }
 
  private:
+  size_t first_window_end_ = 0;
   struct Window {
     uint32_t frames = 0, components = 0;
     std::vector<uint8_t> stream;  // the window file without TOPO and META

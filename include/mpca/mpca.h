@@ -98,6 +98,8 @@ typedef struct mpca_info {
   uint32_t window_count;    /* time windows: 1 unless version 3 (component_count sums them; parts
                                are the first window's) */
   uint32_t frames_available; /* frames decodable now: frame_count, unless a stream is arriving */
+  uint64_t bytes_read;       /* streaming: bytes of the file accepted so far (the next append starts
+                                there); the file size otherwise */
 } mpca_info;
 
 /* Parses and validates a whole file held in memory. The caller keeps
@@ -119,10 +121,13 @@ MPCA_API mpca_status mpca_decoder_create_streaming(const void* data, size_t size
                                                    const mpca_allocator* allocator,
                                                    const mpca_limits* limits,
                                                    mpca_decoder** out);
-/* Adds the bytes that follow what the decoder has read: whole chunks (one
- * or more windows, then the end chunk). On an error, the chunks before the
- * bad one stay accepted and the next append continues after them. Not to be
- * called while another thread decodes with the same decoder. */
+/* Adds the bytes that follow what the decoder has read (mpca_info's
+ * bytes_read): whole chunks (one or more windows, then the end chunk). On an
+ * error, the chunks before the bad one stay accepted and bytes_read says
+ * where the next append must start. The decoder checks each window's offset
+ * and size against the seek table, not its content: bytes from elsewhere
+ * that happen to match are not detected (each chunk's CRC still is). Not to
+ * be called while another thread decodes with the same decoder. */
 MPCA_API mpca_status mpca_decoder_append(mpca_decoder* decoder, const void* data, size_t size);
 
 MPCA_API mpca_status mpca_decoder_info(const mpca_decoder* decoder, mpca_info* out);

@@ -49,7 +49,8 @@ others=$(printf '%s\n' "$globals" | grep -v '^mpca_' || true)
 if [ -n "$others" ]; then
   echo "non-API global symbols in $lib:"; printf '%s\n' "$others" | sed -n 1,5p; exit 1
 fi
-if find "$prefix" -name '*.h' ! -name mpca.h | grep -q .; then
+headers=$(find "$prefix" -name '*.h' ! -name mpca.h)
+if [ -n "$headers" ]; then
   echo "internal headers were installed:"; find "$prefix" -name '*.h'; exit 1
 fi
 
