@@ -1,6 +1,8 @@
 #include "codec/enc/enc_windows.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 
@@ -72,8 +74,21 @@ EncodeResult EncodeWindows(uint32_t frames, const FrameSlicer& slice, const Enco
   total.method = Method::kMotion;
   total.target_met = true;
   uint32_t first = 0;
+  const auto start = std::chrono::steady_clock::now();
   for (size_t w = 0; w < lengths.size(); ++w) {
-    if (o.progress) o.progress("window " + std::to_string(w + 1) + "/" + std::to_string(lengths.size()));
+    if (o.progress) {
+      // Windows done / total, and the time left at the pace so far (frames
+      // done, since the last window may be shorter).
+      std::string line = "window " + std::to_string(w + 1) + "/" + std::to_string(lengths.size());
+      if (first > 0) {
+        const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double left = spent * double(frames - first) / double(first);
+        char eta[48];
+        std::snprintf(eta, sizeof eta, ", about %.0f s left", left);
+        line += eta;
+      }
+      o.progress(line);
+    }
     const Animation part = slice(first, lengths[w]);
     const EncodeResult r = Encode(part, each);
     writer.Add(r.bytes);
