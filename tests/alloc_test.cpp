@@ -32,13 +32,13 @@ std::atomic<long long> g_live{0};  // bytes live outside the hook
 thread_local bool g_counting = false;  // only the test's own thread, between Start and Stop
 thread_local bool g_in_hook = false;
 
-void Counted(void* p) {
+[[maybe_unused]] void Counted(void* p) {
   if (p && g_counting && !g_in_hook) {
     ++g_calls;
     g_live += (long long)malloc_usable_size(p);
   }
 }
-void Uncounted(void* p) {
+[[maybe_unused]] void Uncounted(void* p) {
   if (p && g_counting && !g_in_hook) g_live -= (long long)malloc_usable_size(p);
 }
 

@@ -289,7 +289,7 @@ TEST_P(BothFiles, MemoryLimitCountsLiveBytesExactly) {
   for (uint64_t limit : {peak, peak - 1}) {
     Peak seen;
     mpca_allocator counted{&seen, PeakAlloc, PeakFree};
-    mpca_limits limits{0, 0, limit};
+    mpca_limits limits{0, 0, limit, 0, 0};
     d = nullptr;
     const mpca_status s = mpca_decoder_create(bytes.data(), bytes.size(), &counted, &limits, &d);
     EXPECT_EQ(s, limit == peak ? MPCA_OK : MPCA_ERROR_LIMIT_EXCEEDED) << limit << " of peak " << peak;
@@ -355,7 +355,7 @@ TEST(CApi, ZstdAllocatesThroughTheHook) {
   mpca_decoder_destroy(d);
   EXPECT_GE(seen.peak, ZSTD_estimateDCtxSize());
   // And a limit too small for that context refuses the file cleanly.
-  mpca_limits limits{0, 0, ZSTD_estimateDCtxSize() / 2};
+  mpca_limits limits{0, 0, ZSTD_estimateDCtxSize() / 2, 0, 0};
   EXPECT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, &limits, &d), MPCA_ERROR_LIMIT_EXCEEDED);
   EXPECT_EQ(d, nullptr);
 }
