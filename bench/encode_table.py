@@ -79,7 +79,7 @@ def main():
     table = "\n".join(rows)
     if write:
         replace_section(os.path.join(ROOT, "bench", "results.md"), "encode-table", table,
-                        "python3 bench/encode_table.py build")
+                        "bench/encode_table.py")
     else:
         print(table)
     return 0

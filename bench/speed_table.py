@@ -85,7 +85,7 @@ def main():
     bench = os.path.join(build, "bench", "mpca_bench")
     names = "|".join(n for n, _ in ROWS)
     cmd = [bench, "--benchmark_format=json", "--benchmark_repetitions=3",
-           "--benchmark_report_aggregates_only=true", "--benchmark_filter=^(%s)$" % names]
+           "--benchmark_report_aggregates_only=true", "--benchmark_filter=^(%s)(/min_time:.*)?$" % names]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         print(r.stderr, file=sys.stderr)
@@ -96,7 +96,7 @@ def main():
     for b in report["benchmarks"]:
         if b.get("aggregate_name") != "median":
             continue
-        name = b["run_name"]
+        name = b["run_name"].split("/min_time:")[0]
         median[name] = b["real_time"] * UNITS[b["time_unit"]]
         counters[name] = {k: v for k, v in b.items()
                           if k in ("K", "parts", "bytes", "frames", "bytes_touched", "madds", "madds/s",
