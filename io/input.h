@@ -27,6 +27,7 @@ class FrameReader {
   FrameReader(const std::string& path, const InputOptions& options);
   uint32_t vertex_count() const { return head_.vertex_count; }
   uint32_t frame_count() const { return head_.frame_count; }
+  size_t triangle_count() const { return head_.triangle_count(); }
   Animation Read(uint32_t first, uint32_t count) const;
 
  private:

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
     if (windowed) {
       summary.vertices = reader->vertex_count();
       summary.frames = reader->frame_count();
-      summary.triangles = uint32_t(reader->Read(0, 1).triangle_count());
+      summary.triangles = uint32_t(reader->triangle_count());
       summary.result = enc::EncodeWindows(
           reader->frame_count(), [&](uint32_t first, uint32_t count) { return reader->Read(first, count); },
           options, windowed);
