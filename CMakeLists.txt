@@ -37,7 +37,12 @@ if(MPCA_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MPCA_FUZZ needs clang (configure with CC=clang CXX=clang++)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Comparison tracing (part of fuzzer-no-link) costs the round-trip target
+  # 60 % of its time in the encoder's sorts; a long campaign of that target
+  # may trade it for edges only: -fsanitize-coverage=inline-8bit-counters,pc-table
+  set(MPCA_FUZZ_INSTRUMENT "-fsanitize=fuzzer-no-link" CACHE STRING "Coverage instrumentation of MPCA_FUZZ builds")
+  separate_arguments(_mpca_fuzz_instrument UNIX_COMMAND "${MPCA_FUZZ_INSTRUMENT}")
+  add_compile_options(${_mpca_fuzz_instrument})
 endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)

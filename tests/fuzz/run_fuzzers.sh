@@ -5,6 +5,8 @@
 # OUT/findings/<target>/ (copy it to tests/fuzz/regressions/<target>/ once
 # fixed, so that ctest replays it forever).
 #   run_fuzzers.sh BUILD_DIR [SECONDS_PER_TARGET=60] [OUT=BUILD_DIR/fuzz-run] [TARGET...]
+# MPCA_FUZZ_TIMEOUT=S sets the per-input hang limit (default 20 s); a
+# campaign that is paused (SIGSTOP) while benchmarks run needs it above the pause.
 set -uo pipefail
 build=$1 seconds=${2:-60} out=${3:-$1/fuzz-run}
 runs=${MPCA_FUZZ_RUNS:-}
@@ -29,7 +31,7 @@ for t in "${targets[@]}"; do
   [ -n "$runs" ] && limit+=(-runs="$runs")
   started=$SECONDS
   # shellcheck disable=SC2046
-  "$bin" "${limit[@]}" -timeout=20 -rss_limit_mb=3072 -max_len=65536 -print_final_stats=1 \
+  "$bin" "${limit[@]}" -timeout="${MPCA_FUZZ_TIMEOUT:-20}" -rss_limit_mb=3072 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$out/findings/$t/" "$out/corpus/$t" $(seeds_for "$t") "$here/regressions/$t" \
     > "$out/$t.log" 2>&1
   status=$?
