@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <algorithm>
+#include <memory>
 #include <zstd.h>
 
 #include "format/format_shared.h"
@@ -43,7 +44,15 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
     for (uint8_t b = 0; b < width; ++b) planes[b * n + i] = uint8_t(z >> (8 * b));
   }
   std::vector<uint8_t> packed(ZSTD_compressBound(planes.size()));
-  size_t size = ZSTD_compress(packed.data(), packed.size(), planes.data(), planes.size(), level);
+  // One context per thread, reused: ZSTD_compress would create and clear a
+  // fresh one per array, which was a third of the encoder's time on small
+  // meshes (the fuzz round trip). Same parameters, so the same bytes.
+  struct ContextDeleter {
+    void operator()(ZSTD_CCtx* c) const { ZSTD_freeCCtx(c); }
+  };
+  thread_local std::unique_ptr<ZSTD_CCtx, ContextDeleter> context(ZSTD_createCCtx());
+  if (!context) throw std::runtime_error("zstd: cannot create a compression context");
+  size_t size = ZSTD_compressCCtx(context.get(), packed.data(), packed.size(), planes.data(), planes.size(), level);
   if (ZSTD_isError(size)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(size));
   packed.resize(size);
   return packed;
@@ -71,7 +80,14 @@ double Entropy(const std::vector<int32_t>& residuals) {
       i = j;
     }
   };
-  if (residuals.size() < 256) {
+  // A table pass costs the span of values; sorting costs the count. Sort
+  // when there are few values or they are spread far apart.
+  int64_t span = 0;
+  if (!residuals.empty()) {
+    const auto [min, max] = std::minmax_element(residuals.begin(), residuals.end());
+    span = int64_t(std::min(*max, kRange)) - int64_t(std::max(*min, -kRange));
+  }
+  if (residuals.size() < 256 || span > 4 * int64_t(residuals.size())) {
     std::vector<int32_t> sorted = residuals;
     std::sort(sorted.begin(), sorted.end());
     add_sorted(sorted);
