@@ -370,7 +370,9 @@ TEST(Tools, WindowedEncodeReadsThePc2InWindowsWithTheSameBytes) {
 
 // Memory follows the window, not the sequence: the same mesh for ten times
 // the frames, coded in the same windows, peaks within 1.3x (each mpca-enc
-// is its own child process, measured by wait4).
+// is its own child process, measured by wait4). One thread: with two, the
+// peak depends on whether both threads' transients happen to coincide, and
+// forty windows see that more often than four.
 TEST(Tools, WindowedEncodeMemoryDoesNotGrowWithTheSequence) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "AddressSanitizer's quarantine holds freed memory: peak RSS is not the program's";
@@ -386,7 +388,7 @@ TEST(Tools, WindowedEncodeMemoryDoesNotGrowWithTheSequence) {
     ASSERT_EQ(Tool("mpca-gen --kind biped --resolution 16 --frames " + frames + " -o " + dir + "/b" + frames + ".pc2")
                   .exit_code, 0);
     const std::string cmd = std::string(MPCA_TOOLS_DIR) + "/mpca-enc " + dir + "/b" + frames + ".pc2 -o " + dir +
-                            "/b" + frames + ".mpca -q --window 100";
+                            "/b" + frames + ".mpca -q --window 100 --threads 1";
     const pid_t child = fork();
     if (child == 0) {
       execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));

@@ -15,6 +15,7 @@
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_allocation.h"
 #include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_parts.h"
 #include "codec/enc/enc_quantize.h"
 #include "codec/enc/enc_self_check.h"
@@ -166,41 +167,6 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
     settings.push_back(s);
   }
   return settings;
-}
-
-// Runs f(i) for i in [0, count) on up to `threads` threads; results must
-// not depend on the order (each i writes only its own slot).
-template <class F>
-void ParallelFor(size_t count, int threads, F f) {
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  const size_t workers = std::min(count, size_t(threads));
-  if (workers <= 1) {
-    for (size_t i = 0; i < count; ++i) f(i);
-    return;
-  }
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(workers);
-  auto work = [&](size_t w) {
-    try {
-      for (size_t i; (i = next++) < count;) f(i);
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  // The calling thread is worker 0; if a thread cannot be started, the
-  // ones that did (and this one) take its share.
-  for (size_t w = 1; w < workers; ++w) {
-    try {
-      pool.emplace_back(work, w);
-    } catch (const std::system_error&) {
-      break;
-    }
-  }
-  work(0);
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,

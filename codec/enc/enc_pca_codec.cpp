@@ -6,9 +6,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_align.h"
+#include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_pca.h"
 #include "codec/enc/enc_quantize.h"
 #include "codec/enc/enc_self_check.h"
@@ -230,14 +232,25 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   if (m < 2 || o.align == Alignment::kNone) alignments = {false};
   else if (o.align == Alignment::kAffine) alignments = {true};
   else alignments = {false, true};
-  std::vector<SinglePassPlan> plans;
-  for (bool aligned : alignments) {
-    say(std::string(aligned ? "planning with affine alignment" : "planning without alignment") + ": PCA of " +
-        std::to_string(3 * size_t(n)) + " x " + std::to_string(m));
+  // The plans are independent: one per core, kept in the order above.
+  say("planning " + std::string(alignments.size() > 1 ? "with and without affine alignment" :
+                                alignments[0] ? "with affine alignment" : "without alignment") +
+      ": PCA of " + std::to_string(3 * size_t(n)) + " x " + std::to_string(m));
+  std::vector<SinglePassPlan> planned(alignments.size());
+  std::vector<std::exception_ptr> failed(alignments.size());
+  enc::ParallelFor(alignments.size(), o.threads, [&](size_t i) {
     try {
-      plans.push_back(Plan(a, o, aligned, budget));
+      planned[i] = Plan(a, o, alignments[i], budget);
     } catch (const Error&) {
-      if (!aligned || alignments.size() == 1) throw;  // affine maps singular once quantized: not a candidate
+      failed[i] = std::current_exception();
+    }
+  });
+  std::vector<SinglePassPlan> plans;
+  for (size_t i = 0; i < alignments.size(); ++i) {
+    if (!failed[i]) {
+      plans.push_back(std::move(planned[i]));
+    } else if (!alignments[i] || alignments.size() == 1) {
+      std::rethrow_exception(failed[i]);  // affine maps singular once quantized: not a candidate, else a real error
     }
   }
   std::sort(plans.begin(), plans.end(),
