@@ -16,15 +16,36 @@ constexpr uint32_t kBlock = 256;
 
 // Mean plus weighted bases of part vertices [begin, begin + count) at
 // `frame`, in aligned space, into block.
-void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count, float* block) {
+void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count, float* __restrict block) {
   const uint32_t n = part.vertex_count, k = part.component_count;
   const float* c = part.coefficients + uint64_t(frame) * k;
   const uint32_t len = 3 * count;
-  std::memcpy(block, part.mean + 3 * uint64_t(begin), len * sizeof(float));
-  for (uint32_t j = 0; j < k; ++j) {
-    const float w = c[j];
-    const float* e = part.bases + uint64_t(j) * 3 * n + 3 * uint64_t(begin);
-    for (uint32_t i = 0; i < len; ++i) block[i] += w * e[i];
+  const float* mean = part.mean + 3 * uint64_t(begin);
+  if (k == 0) {
+    std::memcpy(block, mean, len * sizeof(float));
+    return;
+  }
+  // Sixteen coordinates at a time are summed over every basis in registers
+  // (loads of the bases only, no block traffic per basis). Each sum still
+  // runs mean + c0 e0 + c1 e1 + ... in increasing j, spec section 5's order.
+  const uint64_t plane = 3 * uint64_t(n);
+  const float* e = part.bases + 3 * uint64_t(begin);
+  constexpr uint32_t kLanes = 16;
+  uint32_t i = 0;
+  for (; i + kLanes <= len; i += kLanes) {
+    float sum[kLanes];
+    for (uint32_t t = 0; t < kLanes; ++t) sum[t] = mean[i + t];
+    for (uint32_t j = 0; j < k; ++j) {
+      const float w = c[j];
+      const float* ej = e + j * plane + i;
+      for (uint32_t t = 0; t < kLanes; ++t) sum[t] += w * ej[t];
+    }
+    for (uint32_t t = 0; t < kLanes; ++t) block[i + t] = sum[t];
+  }
+  for (; i < len; ++i) {
+    float sum = mean[i];
+    for (uint32_t j = 0; j < k; ++j) sum += c[j] * e[j * plane + i];
+    block[i] = sum;
   }
 }
 
@@ -33,19 +54,25 @@ const float* MapOf(const Model& m, const Part& part, uint32_t frame) {
   return m.aligned ? m.alignment + uint64_t(frame) * 12 : nullptr;
 }
 
-// Frame space from aligned space: the 3x4 map, or none.
-inline void Apply(const float* map, const float* q, float* x) {
-  if (!map) { x[0] = q[0]; x[1] = q[1]; x[2] = q[2]; return; }
-  x[0] = map[0] * q[0] + map[1] * q[1] + map[2] * q[2] + map[3];
-  x[1] = map[4] * q[0] + map[5] * q[1] + map[6] * q[2] + map[7];
-  x[2] = map[8] * q[0] + map[9] * q[1] + map[10] * q[2] + map[11];
+// Frame space from aligned space, in place over a block of `count`
+// vertices: x = A q + t. A loop of its own (not fused with the scatter
+// below) so that the compiler vectorizes it; the sums keep the order of
+// spec section 5, so the result is the same bits as one vertex at a time.
+void ApplyBlock(const float* __restrict map, float* __restrict block, uint32_t count) {
+  const float a0 = map[0], a1 = map[1], a2 = map[2], t0 = map[3];
+  const float a4 = map[4], a5 = map[5], a6 = map[6], t1 = map[7];
+  const float a8 = map[8], a9 = map[9], a10 = map[10], t2 = map[11];
+  for (uint32_t i = 0; i < count; ++i) {
+    const float q0 = block[3 * i], q1 = block[3 * i + 1], q2 = block[3 * i + 2];
+    block[3 * i] = a0 * q0 + a1 * q1 + a2 * q2 + t0;
+    block[3 * i + 1] = a4 * q0 + a5 * q1 + a6 * q2 + t1;
+    block[3 * i + 2] = a8 * q0 + a9 * q1 + a10 * q2 + t2;
+  }
 }
 
 // Reconstructs `part` at (1 - alpha) * frame0 + alpha * frame1 (frame1 is
 // not read when alpha == 0); with `blend`, adds weight * position into out
 // (which the caller zeroed), scaled by `scale`, otherwise stores positions.
-// The map and the store share one pass over the block, as the single-frame
-// path is the hot one.
 void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t frame1,
                      float alpha, bool blend, float scale, float* out, size_t stride) {
   float block[3 * kBlock], second[3 * kBlock];
@@ -54,15 +81,18 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
   for (uint32_t begin = 0; begin < part.vertex_count; begin += kBlock) {
     const uint32_t count = part.vertex_count - begin < kBlock ? part.vertex_count - begin : kBlock;
     PartBlock(part, frame0, begin, count, block);
-    if (alpha != 0.0f) PartBlock(part, frame1, begin, count, second);
+    if (map0) ApplyBlock(map0, block, count);
+    if (alpha != 0.0f) {
+      PartBlock(part, frame1, begin, count, second);
+      if (map1) ApplyBlock(map1, second, count);
+      for (uint32_t i = 0; i < 3 * count; ++i) block[i] += alpha * (second[i] - block[i]);
+    }
+    if (!blend && stride == 3) {  // one part, packed output: the block is the output
+      std::memcpy(out + 3 * uint64_t(begin), block, 3 * count * sizeof(float));
+      continue;
+    }
     for (uint32_t i = 0; i < count; ++i) {
-      float x[3];
-      Apply(map0, block + 3 * i, x);
-      if (alpha != 0.0f) {
-        float y[3];
-        Apply(map1, second + 3 * i, y);
-        for (int c = 0; c < 3; ++c) x[c] += alpha * (y[c] - x[c]);
-      }
+      const float* x = block + 3 * i;
       const uint32_t v = part.vertices ? part.vertices[begin + i] : begin + i;
       float* p = out + uint64_t(v) * stride;
       if (blend) {
