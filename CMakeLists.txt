@@ -143,7 +143,7 @@ target_compile_options(mpca_io PRIVATE ${MPCA_WARNINGS})
 
 if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
   find_package(CLI11 2.1 REQUIRED CONFIG)
-  add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/mesh_export.cpp
+  add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/views.cpp tools/seg_report.cpp tools/mesh_export.cpp
     tools/plot_canvas.cpp tools/glb_builder.cpp tools/gltf_export.cpp
     tools/file_report.cpp)
   target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

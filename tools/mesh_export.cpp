@@ -31,7 +31,7 @@ void WriteColouredPly(const std::string& path, const std::vector<float>& p, cons
 }
 
 void WriteColouredGlb(const std::string& path, const std::vector<float>& p, const std::vector<uint32_t>& tri,
-                      const std::vector<Rgb>& colours) {
+                      const std::vector<Rgb>& colours, const std::vector<uint32_t>& part_of_vertex) {
   const size_t n = p.size() / 3;
   std::vector<uint8_t> rgba(n * 4);
   for (size_t i = 0; i < n; ++i) {
@@ -56,10 +56,25 @@ void WriteColouredGlb(const std::string& path, const std::vector<float>& p, cons
   const uint32_t colour = glb.AddAccessor({{"bufferView", glb.AddView(rgba, 34962)}, {"componentType", 5121},
                                            {"normalized", true}, {"count", n}, {"type", "VEC4"}});
   json primitive = {{"attributes", {{"POSITION", position}, {"COLOR_0", colour}}}, {"mode", tri.empty() ? 0 : 4}};
+  json mesh = json::object();
+  if (!part_of_vertex.empty()) {
+    // A vertex group per part for tools that take them in: `_PART` (the
+    // part id, float so that every viewer reads it without padding rules)
+    // and the mesh's extras naming each part.
+    std::vector<float> ids(part_of_vertex.begin(), part_of_vertex.end());
+    uint32_t parts = 0;
+    for (uint32_t id : part_of_vertex) parts = std::max(parts, id + 1);
+    primitive["attributes"]["_PART"] = glb.AddAccessor({{"bufferView", glb.AddView(ids, 34962)}, {"componentType", 5126},
+                                                        {"count", n}, {"type", "SCALAR"}});
+    json names = json::array();
+    for (uint32_t id = 0; id < parts; ++id) names.push_back({{"id", id}, {"name", "part " + std::to_string(id)}});
+    mesh["extras"] = {{"parts", names}, {"part_attribute", "_PART"}};
+  }
   if (!tri.empty())
     primitive["indices"] = glb.AddAccessor({{"bufferView", glb.AddView(tri, 34963)}, {"componentType", 5125},
                                             {"count", tri.size()}, {"type", "SCALAR"}});
-  j["meshes"] = json::array({{{"primitives", json::array({primitive})}}});
+  mesh["primitives"] = json::array({primitive});
+  j["meshes"] = json::array({mesh});
   io::WriteFileAtomically(path, glb.Finish());
 }
 

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   corpus::CreatureOptions o;
   uint32_t resolution = 24;
   bool force = false;
+  std::string up = "y";
   std::string kinds = "creature";
   for (corpus::Family f : corpus::AllFamilies()) kinds += ", " + corpus::FamilyName(f);
   app.add_option("-o,--output", output, "output .pc2 (the topology goes to the .obj beside it)")->required();
@@ -24,6 +25,8 @@ int main(int argc, char** argv) {
   app.add_option("--rings", o.rings, "creature: body rings (default 24)")->check(CLI::Range(2, 100000));
   app.add_option("--sides", o.sides, "creature: vertices per ring (default 12)")->check(CLI::Range(3, 100000));
   app.add_option("--frames", o.frames, "frames (default 60)")->check(CLI::Range(1, 1000000));
+  app.add_option("--up", up, "the generated model's up axis: y (as generated) or z (turned +90 degrees about x, as Blender writes)")
+      ->check(CLI::IsMember({"y", "z"}));
   app.add_flag("-f,--force", force, "overwrite existing files");
   CLI11_PARSE(app, argc, argv);
   return tools::RunTool("mpca-gen", [&] {
@@ -34,6 +37,12 @@ int main(int argc, char** argv) {
     Animation a = kind == "creature"
                       ? corpus::GenerateCreature(o)
                       : corpus::GenerateFamily(corpus::FamilyFromName(kind), {resolution, o.frames, o.fps});
+    if (up == "z")
+      for (size_t i = 0; i + 2 < a.positions.size(); i += 3) {
+        const float y = a.positions[i + 1], z = a.positions[i + 2];
+        a.positions[i + 1] = -z;
+        a.positions[i + 2] = y;
+      }
     io::WritePc2(output, a);
     io::WriteObjFrame(obj, a, 0);
     return 0;

@@ -1,8 +1,12 @@
 // mpca-seg: the motion-based decomposition of an animation, as files and
-// pictures: part ids per vertex, the coloured mesh (.ply, .glb), two views
-// of the parts, and heat maps of motion complexity and similarity.
+// pictures: part ids per vertex, the parts with their vertices, borders and
+// motion (parts.json), the coloured mesh (.ply, .glb with a vertex group per
+// part), front, side and three-quarter views upright, a strip of frames
+// across the clip, heat maps of motion complexity and similarity, and an
+// index.html that shows them with an interactive view of parts.glb.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,7 +21,9 @@
 #include "tools/mesh_export.h"
 #include "tools/motion_flags.h"
 #include "tools/render.h"
+#include "tools/seg_report.h"
 #include "tools/tool_common.h"
+#include "tools/views.h"
 
 namespace fs = std::filesystem;
 
@@ -29,7 +35,7 @@ int main(int argc, char** argv) {
   using namespace mpca;
   CLI::App app{"mpca-seg: decompose an animated mesh into parts that move alike and write the result as\n"
                "part ids, coloured meshes and PNG pictures."};
-  std::string input, output, topology, clip = "0", labels;
+  std::string input, output, topology, clip = "0", labels, up_name = "auto";
   double fps = 30;
   int passes = 3, size = 800;
   bool json = false, quiet = false;
@@ -48,6 +54,8 @@ int main(int argc, char** argv) {
   app.add_option("--clip", clip, "glTF clip (default 0)");
   app.add_option("--topology", topology, "OBJ with the faces of a PC2 input");
   app.add_option("--size", size, "picture width and height in pixels (default 800)")->check(CLI::Range(64, 8192));
+  app.add_option("--up", up_name, "the model's up axis in the pictures: auto (glTF +y; otherwise measured), x, y or z")
+      ->check(CLI::IsMember({"auto", "x", "y", "z"}));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   CLI11_PARSE(app, argc, argv);
@@ -71,20 +79,38 @@ int main(int argc, char** argv) {
     io::WriteFileAtomically((dir / "parts.txt").string(), std::vector<uint8_t>(ids.begin(), ids.end()));
 
     const std::vector<float> rest(a.positions.begin(), a.positions.begin() + std::ptrdiff_t(3 * size_t(a.vertex_count)));
+    const std::string extension = fs::path(input).extension().string();
+    const bool from_gltf = extension == ".gltf" || extension == ".glb";
+    const int up = tools::UpAxisFromName(up_name, a, from_gltf);
+    const std::vector<tools::Rgb> colour_of_part =
+        tools::NeighbourDistinctColours(seg.part_of_vertex, a.triangles, seg.part_count);
     std::vector<tools::Rgb> part_colours(a.vertex_count), complexity(a.vertex_count);
     double max_complexity = 0;
     for (double c : seg.complexity) max_complexity = std::max(max_complexity, c);
     for (uint32_t v = 0; v < a.vertex_count; ++v) {
-      part_colours[v] = tools::PartColour(seg.part_of_vertex[v]);
+      part_colours[v] = colour_of_part[seg.part_of_vertex[v]];
       complexity[v] = tools::HeatColour(max_complexity > 0 ? seg.complexity[v] / max_complexity : 0);
     }
     tools::WriteColouredPly((dir / "parts.ply").string(), rest, a.triangles, part_colours);
-    tools::WriteColouredGlb((dir / "parts.glb").string(), rest, a.triangles, part_colours);
+    tools::WriteColouredGlb((dir / "parts.glb").string(), rest, a.triangles, part_colours, seg.part_of_vertex);
+    io::WriteFileAtomically((dir / "parts.json").string(), tools::PartsJson(a, seg, up));
 
-    const auto views = tools::PrincipalViews(rest);
+    const auto views = tools::UprightViews(rest, up);
     tools::WritePng((dir / "parts-front.png").string(), tools::Render(rest, a.triangles, part_colours, views[0], size, size));
     tools::WritePng((dir / "parts-side.png").string(), tools::Render(rest, a.triangles, part_colours, views[1], size, size));
+    tools::WritePng((dir / "parts-three-quarter.png").string(),
+                    tools::Render(rest, a.triangles, part_colours, views[2], size, size));
     tools::WritePng((dir / "complexity.png").string(), tools::Render(rest, a.triangles, complexity, views[0], size, size));
+    // Six frames across the clip, one scale: the parts moving.
+    std::vector<std::vector<float>> strip;
+    const uint32_t shown = std::min<uint32_t>(6, a.frame_count);
+    for (uint32_t k = 0; k < shown; ++k) {
+      const uint32_t f = shown > 1 ? uint32_t(std::lround(double(k) * (a.frame_count - 1) / (shown - 1))) : 0;
+      strip.emplace_back(a.Frame(f), a.Frame(f) + 3 * size_t(a.vertex_count));
+    }
+    tools::WritePng((dir / "frames.png").string(),
+                    tools::RenderStrip(strip, a.triangles, part_colours, views[2], std::max(64, size / 3)));
+    io::WriteFileAtomically((dir / "index.html").string(), tools::IndexHtml(input, seg.part_count, "xyz"[up]));
 
     // Similarity per mesh edge, between the welded groups it joins, scaled
     // from the 1st percentile (blue) to 1 (red).
@@ -114,6 +140,7 @@ int main(int argc, char** argv) {
     summary["components"] = graph.component_count;
     summary["analysis_bases"] = seg.analysis.analysis_bases;
     summary["parts"] = seg.part_count;
+    summary["up"] = std::string(1, "xyz"[up]);
     std::vector<size_t> sizes(seg.part_count, 0);
     for (uint32_t p : seg.part_of_vertex) ++sizes[p];
     summary["part_sizes"] = sizes;

@@ -17,34 +17,9 @@ struct Projected {
 
 }  // namespace
 
-std::array<View, 2> PrincipalViews(const std::vector<float>& p) {
-  const size_t n = p.size() / 3;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < n; ++i) c += Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
-  c /= double(std::max<size_t>(n, 1));
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    Eigen::Vector3d d = Eigen::Vector3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]) - c;
-    cov += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);  // ascending
-  Eigen::Vector3d small = es.eigenvectors().col(0), middle = es.eigenvectors().col(1), large = es.eigenvectors().col(2);
-  // Both views keep the longest axis across the picture: one looks along
-  // the thinnest axis (the fullest silhouette), one along the middle axis.
-  auto make = [](Eigen::Vector3d forward, Eigen::Vector3d up) {
-    // Keep "up" pointing up in the data's own convention (+y or +z).
-    const double lean = std::abs(up.y()) >= std::abs(up.z()) ? up.y() : up.z();
-    if (lean < 0) up = -up;
-    Eigen::Vector3d right = up.cross(forward).normalized();
-    return View{{right.x(), right.y(), right.z()}, {up.x(), up.y(), up.z()}, {forward.x(), forward.y(), forward.z()}};
-  };
-  (void)large;
-  return {make(small, middle), make(middle, small)};
-}
-
 Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& tri,
              const std::vector<Rgb>& colours, const View& view, int width, int height,
-             const std::vector<EdgeColour>& edges) {
+             const std::vector<EdgeColour>& edges, double fit_span) {
   Image img;
   img.width = width;
   img.height = height;
@@ -60,7 +35,7 @@ Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& t
     lo[0] = std::min(lo[0], q[i].x); hi[0] = std::max(hi[0], q[i].x);
     lo[1] = std::min(lo[1], q[i].y); hi[1] = std::max(hi[1], q[i].y);
   }
-  const double span = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  const double span = fit_span > 0 ? fit_span : std::max(hi[0] - lo[0], hi[1] - lo[1]);
   const double scale = span > 0 ? 0.9 * std::min(width, height) / span : 1;
   const double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
   for (auto& v : q) {
@@ -117,6 +92,73 @@ Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& t
     }
   }
   return img;
+}
+
+Image RenderStrip(const std::vector<std::vector<float>>& frames, const std::vector<uint32_t>& triangles,
+                  const std::vector<Rgb>& colours, const View& view, int panel) {
+  // The common scale: the largest projected extent of any one frame.
+  double span = 0;
+  for (const auto& p : frames) {
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i + 2 < p.size(); i += 3) {
+      const double x = p[i] * view.right[0] + p[i + 1] * view.right[1] + p[i + 2] * view.right[2];
+      const double y = p[i] * view.up[0] + p[i + 1] * view.up[1] + p[i + 2] * view.up[2];
+      lo[0] = std::min(lo[0], x); hi[0] = std::max(hi[0], x);
+      lo[1] = std::min(lo[1], y); hi[1] = std::max(hi[1], y);
+    }
+    span = std::max({span, hi[0] - lo[0], hi[1] - lo[1]});
+  }
+  Image strip;
+  strip.width = panel * int(frames.size());
+  strip.height = panel;
+  strip.rgb.assign(size_t(strip.width) * size_t(strip.height) * 3, 255);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const Image one = Render(frames[k], triangles, colours, view, panel, panel, {}, span);
+    for (int y = 0; y < panel; ++y)
+      std::copy_n(one.rgb.begin() + std::ptrdiff_t(size_t(y) * size_t(panel) * 3), size_t(panel) * 3,
+                  strip.rgb.begin() + std::ptrdiff_t((size_t(y) * size_t(strip.width) + k * size_t(panel)) * 3));
+  }
+  return strip;
+}
+
+std::vector<Rgb> NeighbourDistinctColours(const std::vector<uint32_t>& part_of_vertex,
+                                          const std::vector<uint32_t>& triangles, uint32_t part_count) {
+  std::vector<std::vector<uint32_t>> adjacent(part_count);
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = part_of_vertex[triangles[t + size_t(k)]], b = part_of_vertex[triangles[t + size_t((k + 1) % 3)]];
+      if (a != b && a < part_count && b < part_count) {
+        adjacent[a].push_back(b);
+        adjacent[b].push_back(a);
+      }
+    }
+  for (auto& list : adjacent) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  std::vector<uint32_t> order(part_count);
+  for (uint32_t p = 0; p < part_count; ++p) order[p] = p;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](uint32_t x, uint32_t y) { return adjacent[x].size() > adjacent[y].size(); });
+  // Of the colours its neighbours do not have, each part takes the least
+  // used so far, so that parts apart from each other still differ.
+  size_t palette = 12;
+  for (const auto& list : adjacent) palette = std::max(palette, list.size() + 1);
+  std::vector<int> colour(part_count, -1);
+  std::vector<size_t> uses(palette, 0);
+  for (uint32_t p : order) {
+    std::vector<char> taken(palette, 0);
+    for (uint32_t q : adjacent[p])
+      if (colour[q] >= 0) taken[size_t(colour[q])] = 1;
+    size_t best = palette;
+    for (size_t c = 0; c < palette; ++c)
+      if (!taken[c] && (best == palette || uses[c] < uses[best])) best = c;
+    colour[p] = int(best);
+    ++uses[best];
+  }
+  std::vector<Rgb> out(part_count);
+  for (uint32_t p = 0; p < part_count; ++p) out[p] = PartColour(uint32_t(colour[p]));
+  return out;
 }
 
 Rgb PartColour(uint32_t part) {
