@@ -151,13 +151,15 @@ std::vector<uint8_t> WindowedWriter::Finish() {
   // HEAD: the first window's fields for the whole sequence, then W.
   uint32_t frames = 0, components = 0;
   for (const Window& w : windows_) frames += w.frames, components += w.components;
-  std::vector<uint8_t> head(head_.begin(), head_.begin() + format::kHeaderPayloadSize);
+  // Sized once, then filled (an insert at the end tripped GCC 12's -Warray-bounds).
+  const uint32_t count = uint32_t(windows_.size());
+  std::vector<uint8_t> head(format::kHeaderPayloadSize + 4);
+  std::memcpy(head.data(), head_.data(), format::kHeaderPayloadSize);
   std::memcpy(head.data() + 4, &frames, 4);
   head[16] = format::kMethodWindows;
   head[17] = 0;  // no global maps: each window has its own
   std::memcpy(head.data() + 20, &components, 4);
-  const uint32_t count = uint32_t(windows_.size());
-  head.insert(head.end(), reinterpret_cast<const uint8_t*>(&count), reinterpret_cast<const uint8_t*>(&count) + 4);
+  std::memcpy(head.data() + format::kHeaderPayloadSize, &count, 4);
 
   const size_t framing = format::kChunkHeaderSize + format::kChunkTrailerSize;
   uint64_t offset = format::kFileHeaderSize + (framing + head.size()) + (framing + topology_.size()) +
