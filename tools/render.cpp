@@ -50,6 +50,13 @@ Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& t
     depth[at] = z;
     for (int k = 0; k < 3; ++k) img.rgb[3 * at + size_t(k)] = c[size_t(k)];
   };
+  auto line = [&](const Projected& a, const Projected& b, double lift, const Rgb& colour) {
+    const int steps = int(std::ceil(std::max(std::abs(b.x - a.x), std::abs(b.y - a.y)))) + 1;
+    for (int s = 0; s <= steps; ++s) {
+      const double t = double(s) / steps;
+      plot(int(a.x + t * (b.x - a.x)), int(a.y + t * (b.y - a.y)), a.z + t * (b.z - a.z) - lift, colour);
+    }
+  };
   for (size_t t = 0; t + 2 < tri.size(); t += 3) {
     const Projected &a = q[tri[t]], &b = q[tri[t + 1]], &c = q[tri[t + 2]];
     // Flat shading from the face normal in view space (two-sided).
@@ -57,12 +64,20 @@ Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& t
     const double vx = c.x - a.x, vy = c.y - a.y, vz = (c.z - a.z) * scale;
     const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
     const double len = std::sqrt(nx * nx + ny * ny + nz * nz);
-    if (len == 0) continue;
-    const double shade = 0.35 + 0.65 * std::abs(nz) / len;
+    const double shade = len > 0 ? 0.35 + 0.65 * std::abs(nz) / len : 0.6;
     Rgb colour{};
     for (int k = 0; k < 3; ++k) {
       double sum = double(colours[tri[t]][size_t(k)]) + colours[tri[t + 1]][size_t(k)] + colours[tri[t + 2]][size_t(k)];
       colour[size_t(k)] = uint8_t(std::clamp(sum / 3 * shade, 0.0, 255.0));
+    }
+    if (std::abs(nz) < 1.0) {
+      // Under a pixel of area (edge-on, or collapsed in the data: the
+      // walker's legs are zero-area strips): drawn as its edges, so that
+      // thin parts still show.
+      line(a, b, 0, colour);
+      line(b, c, 0, colour);
+      line(c, a, 0, colour);
+      continue;
     }
     const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
     const int x1 = std::min(width - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
@@ -83,14 +98,7 @@ Image Render(const std::vector<float>& positions, const std::vector<uint32_t>& t
   // Edges: drawn slightly towards the viewer so that visible ones win the
   // depth test against their own faces.
   const double bias = 1e-3 * span;
-  for (const EdgeColour& e : edges) {
-    const Projected &a = q[e.a], &b = q[e.b];
-    const int steps = int(std::ceil(std::max(std::abs(b.x - a.x), std::abs(b.y - a.y)))) + 1;
-    for (int s = 0; s <= steps; ++s) {
-      const double t = double(s) / steps;
-      plot(int(a.x + t * (b.x - a.x)), int(a.y + t * (b.y - a.y)), a.z + t * (b.z - a.z) - bias, e.colour);
-    }
-  }
+  for (const EdgeColour& e : edges) line(q[e.a], q[e.b], bias, e.colour);
   return img;
 }
 

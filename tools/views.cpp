@@ -55,9 +55,12 @@ int DetectUpAxis(const Animation& a, bool from_gltf) {
   if (thinnest != 1) {  // y is a candidate: it stays up unless the other is twice as steady
     const int other = candidates[0] == 1 ? candidates[1] : candidates[0];
     const double sy = candidates[0] == 1 ? s0 : s1, so = candidates[0] == 1 ? s1 : s0;
-    return so < 0.5 * sy ? other : 1;
+    return so < 0.5 * sy ? other : 1;  // equal (one frame: all 0) keeps y
   }
-  return s1 < s0 ? candidates[1] : candidates[0];
+  // y is the thinnest (a +z model's depth): z unless x is twice as steady;
+  // a single frame (every steadiness 0) keeps z, Blender's up.
+  const double sx = candidates[0] == 0 ? s0 : s1, sz = candidates[0] == 0 ? s1 : s0;
+  return sx < 0.5 * sz ? 0 : 2;
 }
 
 int UpAxisFromName(const std::string& name, const Animation& a, bool from_gltf) {

@@ -15,7 +15,8 @@ namespace mpca::tools {
 // most other tools +y) the axis is measured: never the rest pose's thinnest
 // axis (a body's depth, a cloth's normal), and of the other two the one
 // whose lowest or highest point stays put over the clip (ground contact, a
-// pinned edge), +y unless the other is at least twice as steady. The rule
+// pinned edge), +y (else +z) unless the other is at least twice as steady;
+// a single frame keeps +y, or +z when y is the thinnest. The rule
 // and what it gave on the corpus are in docs/segmentation-pictures.md.
 int DetectUpAxis(const Animation& a, bool from_gltf);
 
