@@ -5,6 +5,8 @@
 #include <stb_image.h>
 #include <sys/wait.h>
 
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -156,22 +158,111 @@ TEST(SegPictures, ExportsMatchTheMeshAndTheParts) {
       ++seen[v];
       EXPECT_EQ(part[v], id);
     }
-    for (uint32_t v : p["border_vertices"]) listed_border.insert(v);
+    for (uint32_t v : p["border_vertices"]) {
+      listed_border.insert(v);
+      EXPECT_EQ(part[v], id) << "border vertex " << v << " listed under part " << id;
+    }
     EXPECT_GE(p["motion"]["rms_displacement"].get<double>(), 0.0);
     EXPECT_GE(p["motion"]["max_displacement"].get<double>(), p["motion"]["rms_displacement"].get<double>());
   }
   for (uint32_t v = 0; v < mesh.vertex_count; ++v) EXPECT_EQ(seen[v], 1) << "vertex " << v;
   EXPECT_EQ(listed_border, border);
 
+  // parts.glb: the JSON chunk names _PART on the primitive; its float values,
+  // read from the BIN chunk, are parts.txt's ids.
   const std::vector<uint8_t> glb = io::ReadFileBytes(dir + "/out/parts.glb");
-  const std::string text(glb.begin(), glb.end());
-  EXPECT_NE(text.find("\"_PART\""), std::string::npos);
-  EXPECT_NE(text.find("\"part_attribute\""), std::string::npos);
+  ASSERT_GT(glb.size(), 28u);
+  uint32_t json_length = 0;
+  std::memcpy(&json_length, glb.data() + 12, 4);
+  const nlohmann::json gltf = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_length);
+  const auto& attributes = gltf["meshes"][0]["primitives"][0]["attributes"];
+  ASSERT_TRUE(attributes.contains("_PART"));
+  const auto& accessor = gltf["accessors"][attributes["_PART"].get<size_t>()];
+  EXPECT_EQ(accessor["count"], mesh.vertex_count);
+  EXPECT_EQ(gltf["meshes"][0]["extras"]["parts"].size(), parts);
+  const auto& view = gltf["bufferViews"][accessor["bufferView"].get<size_t>()];
+  const size_t bin = 20 + json_length + 8 + view.value("byteOffset", size_t(0)) + accessor.value("byteOffset", size_t(0));
+  ASSERT_LE(bin + 4 * size_t(mesh.vertex_count), glb.size());
+  for (uint32_t v = 0; v < mesh.vertex_count; ++v) {
+    float id;
+    std::memcpy(&id, glb.data() + bin + 4 * size_t(v), 4);
+    ASSERT_EQ(id, float(part[v])) << "vertex " << v;
+  }
+  // The strip: six panels of the walking quadruped, not one frame six times.
   const Silhouette strip = Load(dir + "/out/frames.png");
-  EXPECT_EQ(strip.width, 6 * std::max(64, 128 / 3));
+  const int panel = std::max(64, 128 / 3);
+  EXPECT_EQ(strip.width, 6 * panel);
   EXPECT_GE(strip.top, 0);
+  auto panel_pixels = [&](int k) {
+    std::vector<char> out;
+    for (int y = 0; y < strip.height; ++y)
+      for (int x = 0; x < panel; ++x) out.push_back(strip.on[size_t(y) * size_t(strip.width) + size_t(k * panel + x)]);
+    return out;
+  };
+  EXPECT_NE(panel_pixels(0), panel_pixels(3));
   EXPECT_GE(Load(dir + "/out/parts-three-quarter.png").top, 0);
   const std::vector<uint8_t> html = io::ReadFileBytes(dir + "/out/index.html");
   const std::string page(html.begin(), html.end());
-  for (const char* name : {"parts-front.png", "frames.png", "parts.glb"}) EXPECT_NE(page.find(name), std::string::npos);
+  for (const char* name : {"parts-front.png", "frames.png", "GLTFLoader().load('parts.glb'", "camera.up.set(0, 1, 0)"})
+    EXPECT_NE(page.find(name), std::string::npos) << name;
+}
+
+namespace {
+
+nlohmann::json SegSummary(const std::string& entry, const std::string& extra = "") {
+  const std::string dir = test::TempDir("seg-" + entry);
+  const std::string out = dir + "/summary.json";
+  const std::string cmd = std::string(MPCA_TOOLS_DIR) + "/mpca-seg " + test::SharedCorpus() + "/" + entry + "/" +
+                          entry + ".pc2 -o " + dir + "/out --size 64 --json " + extra + " > " + out;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+// Issue 13's bars at mpca-seg's defaults: walker's parts agree with its
+// bones (ARI >= 0.8; v0.3.0 0.764), Eq. 6 smoothing shortens the borders.
+TEST(SegCorpus, WalkerAgreesWithItsBonesAndSmoothingShortensBorders) {
+  MPCA_REQUIRE_CORPUS();
+  const nlohmann::json j =
+      SegSummary("walker", "--labels " + test::SharedCorpus() + "/walker/walker.labels");
+  std::printf("[ walker ] %u parts, ARI %.3f, NMI %.3f, border %.2f -> %.2f\n", j["parts"].get<uint32_t>(),
+              j["ari"].get<double>(), j["nmi"].get<double>(), j["border_length_grown"].get<double>(),
+              j["border_length"].get<double>());
+  EXPECT_GE(j["ari"].get<double>(), 0.8);
+  EXPECT_LT(j["border_length"].get<double>(), j["border_length_grown"].get<double>());
+  EXPECT_EQ(j["up"], "z");  // Blender's
+}
+
+// The horse (one connected mesh) splits: v0.3.0 left it whole. The lowest
+// vertex (a hoof), the highest (an ear) and the one nearest the centroid
+// (the body) lie in three different parts.
+TEST(SegCorpus, TheHorseSplitsIntoLimbsHeadAndBody) {
+  MPCA_REQUIRE_CORPUS();
+  const std::string dir = test::TempDir("seg-horse");
+  const std::string pc2 = test::SharedCorpus() + "/horse-gallop/horse-gallop.pc2";
+  ASSERT_EQ(RunTool("mpca-seg " + pc2 + " -o " + dir + "/out --size 64"), 0);
+  const std::vector<uint32_t> part = ReadIds(dir + "/out/parts.txt");
+  const io::ObjMesh rest = io::ReadObj(test::SharedCorpus() + "/horse-gallop/horse-gallop.obj");
+  ASSERT_EQ(part.size(), rest.vertex_count());
+  std::set<uint32_t> distinct(part.begin(), part.end());
+  EXPECT_GE(distinct.size(), 8u);
+  uint32_t low = 0, high = 0, middle = 0;
+  double cx = 0, cy = 0, cz = 0;
+  const auto& p = rest.positions;
+  for (uint32_t v = 0; v < rest.vertex_count(); ++v) {
+    if (p[3 * v + 1] < p[3 * low + 1]) low = v;
+    if (p[3 * v + 1] > p[3 * high + 1]) high = v;
+    cx += p[3 * v]; cy += p[3 * v + 1]; cz += p[3 * v + 2];
+  }
+  cx /= rest.vertex_count(); cy /= rest.vertex_count(); cz /= rest.vertex_count();
+  double best = INFINITY;
+  for (uint32_t v = 0; v < rest.vertex_count(); ++v) {
+    const double d = std::pow(p[3 * v] - cx, 2) + std::pow(p[3 * v + 1] - cy, 2) + std::pow(p[3 * v + 2] - cz, 2);
+    if (d < best) { best = d; middle = v; }
+  }
+  EXPECT_NE(part[low], part[high]);
+  EXPECT_NE(part[low], part[middle]);
+  EXPECT_NE(part[high], part[middle]);
 }

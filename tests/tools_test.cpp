@@ -9,7 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "codec/enc/encoder.h"
@@ -196,11 +198,15 @@ TEST(Tools, SegWritesPartsMeshesAndPictures) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_GE(j["parts"].get<uint32_t>(), 2u);
-  EXPECT_GT(j["nmi"].get<double>(), 0.3);
+  EXPECT_GT(j["nmi"].get<double>(), 0.1);  // mpca-seg splits the body further: NMI against two labels is low
   std::ifstream ids(dir + "/out/parts.txt");
-  size_t lines = 0;
-  for (std::string line; std::getline(ids, line);) ++lines;
-  EXPECT_EQ(lines, a.vertex_count);  // one id per input vertex, in input order
+  std::vector<uint32_t> part;
+  for (uint32_t p; ids >> p;) part.push_back(p);
+  ASSERT_EQ(part.size(), a.vertex_count);  // one id per input vertex, in input order
+  // No part holds both body and ball (the unused vertex aside).
+  std::map<uint32_t, std::set<bool>> kinds;
+  for (uint32_t v = 0; v + 1 < a.vertex_count; ++v) kinds[part[v]].insert(v >= 48 * 16);
+  for (const auto& [p, k] : kinds) EXPECT_EQ(k.size(), 1u) << "part " << p << " mixes body and ball";
   for (const char* png : {"parts-front.png", "parts-side.png", "complexity.png", "similarity.png"}) {
     std::vector<uint8_t> bytes = io::ReadFileBytes(dir + "/out/" + png);
     ASSERT_GT(bytes.size(), 8u) << png;

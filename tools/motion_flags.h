@@ -15,7 +15,7 @@ inline void AddMotionFlags(CLI::App& app, enc::MotionOptions& o, const char* min
   app.add_option("--grow-threshold", o.grow_threshold, "similarity to join a growing part (default 0.8)");
   app.add_option("--grow-quantile", o.grow_quantile,
                  "instead of --grow-threshold: the threshold is this quantile of each analysed subset's own edge "
-                 "similarities, e.g. 0.3 (default off; mpca-enc tries 0.3 and 0.5 by rate)")
+                 "similarities, e.g. 0.3 (mpca-seg: 0.3 unless --grow-threshold is given; mpca-enc tries 0.3 and 0.5 by rate)")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--merge-threshold", o.merge_threshold, "similarity to merge a fragment into a neighbour (default 0.5)");
   app.add_option("--min-part", o.min_part_fraction, min_part_help);

@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--overlap", overlap, "motion: rings of shared, blended vertices on part borders (default 1)")
       ->check(CLI::Range(0, 8));
   tools::AddMotionFlags(app, motion, "motion: parts under this share of the vertices are fragments (default 0.05)");
+  bool no_smooth = false;
+  app.add_flag("--no-smooth-boundaries", no_smooth,
+               "motion: skip the Eq. 6 smoothed-border candidate (default: tried, kept where its file is smaller)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -106,6 +109,7 @@ int main(int argc, char** argv) {
     options.passes = passes;
     options.overlap = overlap;
     options.motion = motion;
+    options.smooth_boundaries = !no_smooth;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

@@ -13,6 +13,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "codec/enc/enc_boundary.h"
 #include "codec/enc/enc_mesh_graph.h"
 #include "codec/enc/enc_segment.h"
 #include "codec/enc/partition_metrics.h"
@@ -29,6 +30,7 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr double kSegMinPart = 0.02;
+constexpr double kSegGrowQuantile = 0.3;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,8 +45,13 @@ int main(int argc, char** argv) {
   // Finer than the codec's default: a picture of the decomposition should
   // show every part that moves on its own (walker: ARI 0.76 against its
   // bones at 0.02, 0.54 at 0.05), while the codec merges parts that do not
-  // pay for themselves.
+  // pay for themselves. The grow threshold adapts to each mesh (the 0.3
+  // quantile of its own similarities): a fixed 0.8 left horse-gallop in one
+  // part and walker at ARI 0.76; at 0.3 the horse splits along its limbs
+  // and walker reaches 0.91 (bench/seg_table.py).
   o.min_part_fraction = kSegMinPart;
+  o.grow_quantile = kSegGrowQuantile;
+  bool no_smooth = false;
   app.add_option("input", input, "input animation (as for mpca-enc)")->required();
   app.add_option("-o,--output", output, "output directory")->required();
   app.add_option("--passes", passes, "2 = components and region growing, 3 = also split large parts (default 3)")->check(CLI::Range(1, 3));
@@ -56,9 +63,11 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "picture width and height in pixels (default 800)")->check(CLI::Range(64, 8192));
   app.add_option("--up", up_name, "the model's up axis in the pictures: auto (glTF +y; otherwise measured), x, y or z")
       ->check(CLI::IsMember({"auto", "x", "y", "z"}));
+  app.add_flag("--no-smooth", no_smooth, "keep the borders region growing gives (default: Eq. 6 boundary smoothing)");
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
   CLI11_PARSE(app, argc, argv);
+  if (app.count("--grow-threshold") && !app.count("--grow-quantile")) o.grow_quantile = 0;  // the threshold as given
 
   return tools::RunTool("mpca-seg", [&] {
     io::InputOptions in;
@@ -70,7 +79,10 @@ int main(int argc, char** argv) {
     std::error_code ec;
     if (fs::exists(output, ec) && !fs::is_directory(output, ec)) throw Error(output + ": exists and is not a directory");
     const enc::MeshGraph graph = enc::BuildWeldedGraph(a);
-    const enc::Segmentation seg = enc::Segment(a, graph, o, passes);
+    enc::Segmentation seg = enc::Segment(a, graph, o, passes);
+    const double border_before = enc::BorderLength(a, seg.part_of_vertex);
+    if (!no_smooth) enc::SmoothBoundaries(a, graph, &seg);
+    const double border_after = enc::BorderLength(a, seg.part_of_vertex);
     fs::create_directories(output);
     const fs::path dir(output);
 
@@ -141,6 +153,8 @@ int main(int argc, char** argv) {
     summary["analysis_bases"] = seg.analysis.analysis_bases;
     summary["parts"] = seg.part_count;
     summary["up"] = std::string(1, "xyz"[up]);
+    summary["border_length_grown"] = border_before;  // cut edge length / sqrt(area), before smoothing
+    summary["border_length"] = border_after;
     std::vector<size_t> sizes(seg.part_count, 0);
     for (uint32_t p : seg.part_of_vertex) ++sizes[p];
     summary["part_sizes"] = sizes;

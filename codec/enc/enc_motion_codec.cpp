@@ -14,6 +14,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_allocation.h"
+#include "codec/enc/enc_boundary.h"
 #include "codec/enc/enc_mesh_graph.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_parts.h"
@@ -239,6 +240,23 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   size_t chosen = 0;
   for (size_t i = 1; i < layouts.size(); ++i)
     if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  // Eq. 6 boundary smoothing, when asked for: the smoothed decomposition is
+  // scored, encoded when its estimate is close, and kept only
+  // where its file is smaller (estimates rank, files decide).
+  Layout smoothed_layout;
+  if (o.smooth_boundaries && layouts[chosen].alloc.feasible) {
+    Segmentation smoothed = layouts[chosen].seg;
+    SmoothBoundaries(a, graph, &smoothed);
+    if (smoothed.part_of_group != layouts[chosen].seg.part_of_group) {
+      say("scoring the decomposition with smoothed borders");
+      try {
+        smoothed_layout = BuildLayout(a, graph, std::move(smoothed), aligned, o, budget);
+        smoothed_layout.description = layouts[chosen].description + ", borders smoothed (Eq. 6)";
+      } catch (const Error&) {
+        smoothed_layout = Layout();  // maps singular once quantized: not a candidate
+      }
+    }
+  }
   // Parts cannot reach the target when their components run out (noise:
   // every part needs more than it may have): single-pass PCA can.
   if (!layouts[chosen].alloc.feasible) {
@@ -246,7 +264,18 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     return EncodePca(a, o);
   }
   try {
-    return EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget);
+    // Within 5 % by estimate the smoothed file is made and compared.
+    const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;
+    EncodeResult r = EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget);
+    if (confirm) {
+      try {
+        EncodeResult s = EncodeLayout(a, o, graph, std::move(smoothed_layout), budget);
+        if (BetterResult(s, r)) return s;
+      } catch (const Error&) {
+        // its maps turned singular when requantized: the unsmoothed file stands
+      }
+    }
+    return r;
   } catch (const Error&) {
     // A part's maps turned singular when requantized finer: the
     // single-pass file has no part maps to lose.

@@ -36,6 +36,11 @@ struct EncodeOptions {
   int passes = 3;           // motion: 2 = components + growing, 3 = also split large parts
   int overlap = 1;          // motion: rings of shared, blended vertices on part borders (bench/results.md)
   bool part_alignment = true;  // motion: give parts their own maps where that measures smaller
+  // motion: also score the chosen decomposition with Eq. 6 boundary smoothing,
+  // encode it when its estimate is close and keep it where its file is
+  // smaller. On: never larger, and 2-10 % smaller on four of eleven corpus
+  // entries, for about 30 % more encode time (bench/results.md, "Segmentation").
+  bool smooth_boundaries = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =
