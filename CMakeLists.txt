@@ -143,9 +143,11 @@ target_compile_options(mpca_io PRIVATE ${MPCA_WARNINGS})
 
 if(MPCA_BUILD_TOOLS OR MPCA_BUILD_TESTS)
   find_package(CLI11 2.1 REQUIRED CONFIG)
-  add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/render.cpp tools/views.cpp tools/seg_report.cpp tools/mesh_export.cpp
-    tools/plot_canvas.cpp tools/glb_builder.cpp tools/gltf_export.cpp
-    tools/file_report.cpp)
+  # The tools' own code, and the libraries beside the codec they use:
+  # codec/export (glTF, PLY, GLB) and codec/render (the software rasteriser).
+  add_library(mpca_toolkit STATIC tools/tool_common.cpp tools/report.cpp tools/seg_report.cpp tools/file_report.cpp
+    codec/render/render.cpp codec/render/views.cpp codec/render/plot_canvas.cpp
+    codec/export/mesh_export.cpp codec/export/glb_builder.cpp codec/export/gltf_export.cpp)
   target_include_directories(mpca_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mpca_toolkit PUBLIC mpca_io mpca_encoder nlohmann_json::nlohmann_json)
   foreach(tool enc dec info gen seg rd)

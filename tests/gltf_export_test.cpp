@@ -14,7 +14,7 @@
 #include "io/gltf_reader.h"
 #include "io/input.h"
 #include "tests/test_support.h"
-#include "tools/gltf_export.h"
+#include "codec/export/gltf_export.h"
 
 using namespace mpca;
 

@@ -10,7 +10,7 @@
 #include "io/obj_sequence.h"
 #include "io/pc2.h"
 #include "mpca/mpca.h"
-#include "tools/gltf_export.h"
+#include "codec/export/gltf_export.h"
 #include "tools/tool_common.h"
 
 namespace fs = std::filesystem;

@@ -21,8 +21,8 @@
 #include "io/file_util.h"
 #include "io/input.h"
 #include "mpca/mpca.h"
-#include "tools/plot_canvas.h"
-#include "tools/render.h"
+#include "codec/render/plot_canvas.h"
+#include "codec/render/render.h"
 #include "tools/tool_common.h"
 
 namespace fs = std::filesystem;

@@ -19,12 +19,12 @@
 #include "codec/enc/partition_metrics.h"
 #include "io/file_util.h"
 #include "io/input.h"
-#include "tools/mesh_export.h"
+#include "codec/export/mesh_export.h"
 #include "tools/motion_flags.h"
-#include "tools/render.h"
+#include "codec/render/render.h"
 #include "tools/seg_report.h"
 #include "tools/tool_common.h"
-#include "tools/views.h"
+#include "codec/render/views.h"
 
 namespace fs = std::filesystem;
 

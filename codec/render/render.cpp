@@ -1,4 +1,4 @@
-#include "tools/render.h"
+#include "codec/render/render.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "tools/render.h"
+#include "codec/render/render.h"
 
 namespace mpca::tools {
 

@@ -1,4 +1,4 @@
-#include "tools/mesh_export.h"
+#include "codec/export/mesh_export.h"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/file_util.h"
-#include "tools/glb_builder.h"
+#include "codec/export/glb_builder.h"
 
 namespace mpca::tools {
 

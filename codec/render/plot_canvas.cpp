@@ -1,4 +1,4 @@
-#include "tools/plot_canvas.h"
+#include "codec/render/plot_canvas.h"
 
 #include <algorithm>
 #include <cmath>

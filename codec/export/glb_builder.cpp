@@ -1,4 +1,4 @@
-#include "tools/glb_builder.h"
+#include "codec/export/glb_builder.h"
 
 namespace mpca::tools {
 

@@ -17,7 +17,7 @@
 //     it misses; the miss becomes correction targets over those vertices (a
 //     truncated SVD of it over all frames), kept until the export is exact
 //     to 1e-5 of the bounding-box diagonal.
-#include "tools/gltf_export.h"
+#include "codec/export/gltf_export.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -30,7 +30,7 @@
 #include "codec/common/metrics.h"
 #include "codec/common/version.h"
 #include "io/file_util.h"
-#include "tools/glb_builder.h"
+#include "codec/export/glb_builder.h"
 
 namespace mpca::tools {
 namespace {

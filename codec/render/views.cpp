@@ -1,4 +1,4 @@
-#include "tools/views.h"
+#include "codec/render/views.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

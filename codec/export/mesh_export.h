@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/render.h"
+#include "codec/render/render.h"
 
 namespace mpca::tools {
 

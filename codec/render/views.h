@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "codec/common/animation.h"
-#include "tools/render.h"
+#include "codec/render/render.h"
 
 namespace mpca::tools {
 
