@@ -33,7 +33,7 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
     y.col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), Eigen::Index(frame.size()));
   }
   y.colwise() -= y.rowwise().mean().eval();
-  GramPca pca = ComputeGramPca(y);
+  GramPca pca = ComputeGramPca(y, o.max_analysis_bases);
 
   MotionAnalysis r;
   r.neighbours.assign(s_count, {});

@@ -102,7 +102,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
     d->amplification = global.amplification;
   }
   d->mean = RemoveMean(d->y, share, noise_step);
-  d->pca = ComputeGramPca(d->y);
+  d->pca = ComputeGramPca(d->y, whole_mesh ? -1 : kMaxPartComponents);
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
   d->bases = SpatialBases(d->y, d->pca, kmax);
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),

@@ -1,6 +1,7 @@
 #include "codec/enc/enc_pca.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 namespace mpca::enc {
@@ -11,7 +12,95 @@ double GramPca::Residual(int k) const {
   return r;
 }
 
-GramPca ComputeGramPca(const Eigen::MatrixXd& y) {
+namespace {
+
+// Solves (T - shift I) x = b in place for the symmetric tridiagonal T
+// (diagonal d, off-diagonal e): LU with partial pivoting, as LAPACK's
+// dgtsv, since T - shift I is indefinite.
+void SolveShiftedTridiagonal(const Eigen::VectorXd& d, const Eigen::VectorXd& e, double shift, Eigen::VectorXd& b) {
+  const Eigen::Index m = d.size();
+  Eigen::VectorXd dd = d.array() - shift, du = e, du2 = Eigen::VectorXd::Zero(m), dl = e;
+  constexpr double kTiny = 1e-300;  // a zero pivot: the shift sits on an eigenvalue, whose vector we want
+  for (Eigen::Index i = 0; i + 1 < m; ++i) {
+    if (std::abs(dd(i)) >= std::abs(dl(i))) {
+      if (dd(i) == 0) dd(i) = kTiny;
+      const double f = dl(i) / dd(i);
+      dd(i + 1) -= f * du(i);
+      b(i + 1) -= f * b(i);
+    } else {
+      const double f = dd(i) / dl(i);
+      dd(i) = dl(i);
+      const double t = dd(i + 1);
+      dd(i + 1) = du(i) - f * t;
+      if (i + 2 < m) {
+        du2(i) = du(i + 1);
+        du(i + 1) = -f * du2(i);
+      }
+      du(i) = t;
+      std::swap(b(i), b(i + 1));
+      b(i + 1) -= f * b(i);
+    }
+  }
+  if (dd(m - 1) == 0) dd(m - 1) = kTiny;
+  b(m - 1) /= dd(m - 1);
+  if (m > 1) b(m - 2) = (b(m - 2) - du(m - 2) * b(m - 1)) / dd(m - 2);
+  for (Eigen::Index i = m - 3; i >= 0; --i) b(i) = (b(i) - du(i) * b(i + 1) - du2(i) * b(i + 2)) / dd(i);
+}
+
+// The eigenvalues of the symmetric `gram` (descending) and the eigenvectors
+// of the first `vectors` of them. Eigen's solver accumulates every
+// eigenvector (O(side^3) twice over); parts need at most 96 of 400. Here:
+// Householder tridiagonalization, eigenvalues alone from the tridiagonal
+// matrix, inverse iteration for the wanted vectors (three steps from a
+// fixed start, reorthogonalized against the earlier ones, so clustered
+// eigenvalues still give an orthonormal set), and the back-transform of
+// those columns only. Deterministic: no random start.
+// Components with non-negligible energy, of eigenvalues in descending order.
+int RankOf(const Eigen::VectorXd& energy) {
+  const double top = energy.size() ? std::max(energy(0), 0.0) : 0.0;
+  int rank = 0;
+  while (rank < energy.size() && energy(rank) > 1e-12 * top && energy(rank) > 0) ++rank;
+  return rank;
+}
+
+void TopEigenpairs(const Eigen::MatrixXd& gram, int max_vectors, Eigen::VectorXd* values,
+                   Eigen::MatrixXd* eigenvectors) {
+  const Eigen::Index side = gram.rows();
+  Eigen::Tridiagonalization<Eigen::MatrixXd> tri(gram);
+  const Eigen::VectorXd d = tri.diagonal(), e = tri.subDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver;
+  solver.computeFromTridiagonal(d, e, Eigen::EigenvaluesOnly);
+  *values = solver.eigenvalues().reverse();
+  const Eigen::Index vectors = std::min(max_vectors, RankOf(*values));
+  const double scale = std::max(values->cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::MatrixXd z(side, vectors);
+  for (Eigen::Index j = 0; j < vectors; ++j) {
+    // A start with weight on every coordinate, different per vector.
+    Eigen::VectorXd x(side);
+    for (Eigen::Index i = 0; i < side; ++i) x(i) = 1.0 + 0.5 * std::sin(double(i + 1) * double(j + 1) * 0.7071);
+    const double shift = (*values)(j) + 1e-10 * scale;
+    for (int step = 0; step < 3; ++step) {
+      SolveShiftedTridiagonal(d, e, shift, x);
+      for (Eigen::Index q = 0; q < j; ++q) x -= z.col(q).dot(x) * z.col(q);
+      const double norm = x.norm();
+      if (!(norm > 0) || !std::isfinite(norm)) {  // cannot happen for a finite Gram matrix; stay safe
+        x = Eigen::VectorXd::Unit(side, j % side);
+        for (Eigen::Index q = 0; q < j; ++q) x -= z.col(q).dot(x) * z.col(q);
+      }
+      x /= x.norm();
+    }
+    z.col(j) = x;
+  }
+  *eigenvectors = tri.matrixQ() * z;
+}
+
+// Below this side the full solve is as fast, and keeps the small files'
+// (fuzzing, golden) bits as they were.
+constexpr Eigen::Index kPartialSolveSide = 128;
+
+}  // namespace
+
+GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors) {
   const Eigen::Index m = y.cols(), rows = y.rows();
   // The eigenproblem is solved on the smaller side: Y^T Y (M x M) for the
   // usual tall data, Y Y^T when a part has fewer coordinates than frames.
@@ -22,20 +111,26 @@ GramPca ComputeGramPca(const Eigen::MatrixXd& y) {
   Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(side, side);
   if (by_frames) gram.selfadjointView<Eigen::Lower>().rankUpdate(y.transpose());
   else gram.selfadjointView<Eigen::Lower>().rankUpdate(y);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(gram.selfadjointView<Eigen::Lower>());
   GramPca pca;
-  pca.energy = solver.eigenvalues().reverse();
-  const double top = pca.energy.size() ? std::max(pca.energy(0), 0.0) : 0.0;
-  while (pca.rank < pca.energy.size() && pca.energy(pca.rank) > 1e-12 * top && pca.energy(pca.rank) > 0)
-    ++pca.rank;
+  Eigen::MatrixXd vectors;
+  const bool partial = max_vectors >= 0 && side >= kPartialSolveSide && 2 * Eigen::Index(max_vectors) <= side;
+  if (partial) {
+    TopEigenpairs(gram.selfadjointView<Eigen::Lower>(), max_vectors, &pca.energy, &vectors);
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(gram.selfadjointView<Eigen::Lower>());
+    pca.energy = solver.eigenvalues().reverse();
+    vectors = solver.eigenvectors().rowwise().reverse();
+  }
+  pca.rank = RankOf(pca.energy);
+  const Eigen::Index columns = partial ? vectors.cols() : side;
   if (by_frames) {
-    pca.time = solver.eigenvectors().rowwise().reverse();
+    pca.time = vectors;
   } else {
     // Time vectors from the spatial ones: v_j = Y^T u_j / sigma_j.
-    Eigen::MatrixXd u = solver.eigenvectors().rowwise().reverse().leftCols(pca.rank);
-    pca.time = Eigen::MatrixXd::Zero(m, side);
-    pca.time.leftCols(pca.rank) = y.transpose() * u;
-    for (int j = 0; j < pca.rank; ++j) pca.time.col(j) /= std::sqrt(pca.energy(j));
+    const Eigen::Index usable = std::min<Eigen::Index>(pca.rank, columns);
+    pca.time = Eigen::MatrixXd::Zero(m, columns);
+    pca.time.leftCols(usable) = y.transpose() * vectors.leftCols(usable);
+    for (Eigen::Index j = 0; j < usable; ++j) pca.time.col(j) /= std::sqrt(pca.energy(j));
   }
   return pca;
 }

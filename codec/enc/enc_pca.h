@@ -15,7 +15,10 @@ struct GramPca {
   double Residual(int k) const;
 };
 
-GramPca ComputeGramPca(const Eigen::MatrixXd& y);
+// max_vectors >= 0: only the first max_vectors time vectors are wanted
+// (`time` may then have just that many columns, or fewer when the rank is
+// lower); -1: all of them.
+GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors = -1);
 
 // The first k spatial bases U_k = Y V_k diag(1/sigma), 3N x k, unit columns.
 Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k);
