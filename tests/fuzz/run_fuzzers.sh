@@ -39,7 +39,9 @@ for t in "${targets[@]}"; do
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$out/$t.log" | grep -o '[0-9]*$' | tail -1)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$out/$t.log" | grep -o '[0-9]*$' | tail -1)
   units=$(find "$out/corpus/$t" -type f | wc -l)
-  found=$(find "$out/findings/$t" -type f | wc -l)
+  # slow-unit-* are libFuzzer's notes of inputs over 10 s of wall time (a paused or loaded
+  # machine writes them too); crashes, timeouts, leaks and out-of-memory are the findings.
+  found=$(find "$out/findings/$t" -type f ! -name 'slow-unit-*' | wc -l)
   printf '| %s | %s | %s | %s | %s | %s |\n' "$t" "$elapsed" "${execs:-?}" "${rate:-?}" "$units" "$found" >> "$out/summary.md"
   if [ "$status" -ne 0 ] || [ "$found" -ne 0 ]; then
     failed=1
