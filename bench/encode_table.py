@@ -27,9 +27,9 @@ from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
 METHODS = [("default", []), ("pca", ["--method", "pca"])]
 
 
-def run(enc, path, extra, out):
+def run(enc, path, extra, out, target="0.5"):
     """One encode: wall time, the child's own peak RSS (wait4) and its JSON report."""
-    cmd = [enc, path, "-o", out, "-f", "-q", "--json", "--target-error", "0.5"] + extra
+    cmd = [enc, path, "-o", out, "-f", "-q", "--json", "--target-error", target] + extra
     start = time.monotonic()
     child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stdout = child.stdout.read()

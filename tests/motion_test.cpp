@@ -96,6 +96,29 @@ TEST(Segmentation, ComponentsNeverShareAPart) {
   EXPECT_EQ(s.part_of_vertex.size(), a.vertex_count);
 }
 
+TEST(Segmentation, SharedAnalysesGiveTheSameDecompositions) {
+  // The codec segments under several growing settings with one cache of
+  // motion analyses; each must equal the decomposition made without it
+  // (the independent reference), whatever order the settings run in.
+  Animation a = test::MediumCreature();
+  enc::MeshGraph g = enc::BuildWeldedGraph(a);
+  std::vector<enc::MotionOptions> settings(3);
+  settings[1].grow_quantile = 0.3;
+  settings[1].min_part_fraction = 0.02;
+  settings[2].grow_quantile = 0.5;
+  settings[2].min_part_fraction = 0.02;
+  settings[2].complexity_threshold = 0.02;  // a different analysis: must not reuse the others'
+  enc::AnalysisCache cache;
+  for (int round = 0; round < 2; ++round)
+    for (int i = 2; i >= 0; --i) {
+      const enc::Segmentation alone = enc::Segment(a, g, settings[size_t(i)], 3);
+      const enc::Segmentation shared = enc::Segment(a, g, settings[size_t(i)], 3, &cache);
+      EXPECT_EQ(shared.part_of_group, alone.part_of_group) << i;
+      EXPECT_EQ(shared.analysis.similarity, alone.analysis.similarity) << i;
+      EXPECT_EQ(shared.complexity, alone.complexity) << i;
+    }
+}
+
 TEST(Segmentation, WeldingJoinsSplitVertices) {
   Animation a = test::SmallCreature();
   // Split vertex 0 into a duplicate that faces use instead of the original.

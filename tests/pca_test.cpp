@@ -58,3 +58,88 @@ TEST(GramPca, PartialSolveMatchesTheFullOneOnCoordinates) {
 TEST(GramPca, PartialSolveStaysOrthonormalOnClusteredEigenvalues) {
   ExpectMatchesFullSolve(Data(900, 300, true), 96, true);
 }
+
+// The shared time subspace (DominantTimeSubspace + ProjectedPca), against
+// the exact PCA of the same rows: what a part's estimates rely on.
+namespace {
+
+// Rows of `y` (a "part"), less a per-row constant that is not quite the
+// row's mean, as a part's quantized mean is not.
+Eigen::MatrixXd PartRows(const Eigen::MatrixXd& y, Eigen::Index first, Eigen::Index count,
+                         Eigen::VectorXd* removed) {
+  *removed = y.middleRows(first, count).rowwise().mean();
+  for (Eigen::Index r = 0; r < count; ++r) (*removed)(r) += 1e-3 * std::sin(double(r));
+  Eigen::MatrixXd rows = y.middleRows(first, count);
+  rows.colwise() -= *removed;
+  return rows;
+}
+
+Eigen::MatrixXd Projected(const enc::TimeSubspace& s, Eigen::Index first, const Eigen::VectorXd& removed) {
+  Eigen::MatrixXd z = s.z.middleRows(first, removed.size());
+  for (Eigen::Index r = 0; r < removed.size(); ++r) z.row(r) -= removed(r) * s.v_sum.transpose();
+  return z;
+}
+
+}  // namespace
+
+TEST(TimeSubspace, PartPcaMatchesTheExactOneWhenTheMotionLiesInside) {
+  // Rank-12 motion in time plus per-row offsets: the subspace holds all of it.
+  const Eigen::MatrixXd motion = Data(600, 300, false).leftCols(12) * Data(300, 300, false).leftCols(12).transpose();
+  Eigen::MatrixXd y = motion;
+  for (Eigen::Index r = 0; r < y.rows(); ++r) y.row(r).array() += 5.0 + 0.01 * double(r);
+  enc::TimeSubspace s;
+  ASSERT_TRUE(enc::DominantTimeSubspace(y, 1e-12 * motion.squaredNorm(), &s));
+  EXPECT_LE(s.v.cols(), 13);  // twelve directions and the constant one
+  EXPECT_LT((s.v.transpose() * s.v - Eigen::MatrixXd::Identity(s.v.cols(), s.v.cols())).cwiseAbs().maxCoeff(), 1e-9);
+  Eigen::VectorXd removed;
+  const Eigen::MatrixXd part = PartRows(y, 90, 240, &removed);
+  Eigen::MatrixXd bases;
+  const enc::GramPca approx = enc::ProjectedPca(Projected(s, 90, removed), s.v, part.squaredNorm(), 8, &bases);
+  const enc::GramPca exact = enc::ComputeGramPca(part);
+  const double top = exact.energy(0);
+  EXPECT_EQ(approx.rank, exact.rank);
+  for (int k = 0; k <= exact.rank; ++k) EXPECT_NEAR(approx.Residual(k), exact.Residual(k), 1e-9 * top) << k;
+  ASSERT_EQ(bases.cols(), 8);
+  const Eigen::MatrixXd reference = enc::SpatialBases(part, exact, 8);
+  for (int j = 0; j < 8; ++j) EXPECT_NEAR(std::abs(bases.col(j).dot(reference.col(j))), 1.0, 1e-6) << j;
+}
+
+TEST(TimeSubspace, EstimatesAreNeverOptimisticAndMissAtMostTheFloor) {
+  // A full spectrum: the subspace must drop directions, and a part's
+  // Residual(k) through it may only exceed the exact one, by what it missed.
+  const Eigen::MatrixXd y = Data(900, 300, false);
+  Eigen::MatrixXd centred = y;
+  centred.colwise() -= y.rowwise().mean();
+  const enc::GramPca whole = enc::ComputeGramPca(centred);
+  const double floor = whole.Residual(60);  // keeps about 60 directions
+  enc::TimeSubspace s;
+  ASSERT_TRUE(enc::DominantTimeSubspace(y, floor, &s));
+  EXPECT_GE(s.v.cols(), 60);
+  EXPECT_LE(s.v.cols(), 62);
+  Eigen::VectorXd removed;
+  const Eigen::MatrixXd part = PartRows(y, 300, 450, &removed);
+  Eigen::MatrixXd bases;
+  const enc::GramPca approx = enc::ProjectedPca(Projected(s, 300, removed), s.v, part.squaredNorm(), 40, &bases);
+  const enc::GramPca exact = enc::ComputeGramPca(part);
+  const double missed = approx.energy(approx.energy.size() - 1);
+  EXPECT_GT(missed, 0);
+  EXPECT_LE(missed, floor * (1 + 1e-9));
+  EXPECT_NEAR(missed, (part - part * s.v * s.v.transpose()).squaredNorm(), 1e-9 * part.squaredNorm());
+  for (int k = 0; k <= 40; ++k) {
+    EXPECT_GE(approx.Residual(k), exact.Residual(k) * (1 - 1e-12)) << k;
+    EXPECT_LE(approx.Residual(k), exact.Residual(k) + missed * (1 + 1e-9) + 1e-9 * exact.energy(0)) << k;
+  }
+  // The bases are unit and orthogonal: the encoder quantizes them as such.
+  EXPECT_LT((bases.transpose() * bases - Eigen::MatrixXd::Identity(40, 40)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(TimeSubspace, NotUsedWhereItSavesNothing) {
+  enc::TimeSubspace s;
+  // Too few frames.
+  EXPECT_FALSE(enc::DominantTimeSubspace(Data(300, 100, false), 0.0, &s));
+  // White noise: keeping the energy needs more than half of the dimensions.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal;
+  const Eigen::MatrixXd noise = Eigen::MatrixXd::NullaryExpr(600, 200, [&] { return normal(rng); });
+  EXPECT_FALSE(enc::DominantTimeSubspace(noise, 1e-3 * noise.squaredNorm(), &s));
+}

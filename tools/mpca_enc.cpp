@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
   bool no_smooth = false;
   app.add_flag("--no-smooth-boundaries", no_smooth,
                "motion: skip the Eq. 6 smoothed-border candidate (default: tried, kept where its file is smaller)");
+  bool exact_part_pca = false;
+  app.add_flag("--exact-part-pca", exact_part_pca,
+               "motion: solve each part's full PCA instead of one within the clip's dominant time subspace (slower; "
+               "for comparison)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -110,6 +114,7 @@ int main(int argc, char** argv) {
     options.overlap = overlap;
     options.motion = motion;
     options.smooth_boundaries = !no_smooth;
+    options.part_pca_subspace = !exact_part_pca;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

@@ -79,8 +79,30 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
 // Fills `d` (whose membership is set) for PCA: the part's frames, aligned
 // by the global maps or by its own, less its quantized mean; its PCA and
 // bases. Steps come from budget shares, or from noise_step when > 0.
-PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_alignment, bool similarity,
-                        double budget, double noise_step, PartData* d) {
+// The frames every part without its own maps is cut from: the global
+// alignment (none or affine) and, when it pays, their dominant time
+// subspace with the frames projected onto it.
+struct GlobalFrames {
+  Prepared prepared;
+  bool has_subspace = false;
+  TimeSubspace subspace;
+};
+
+// What the subspace may miss: a small share of the squared-error budget,
+// counted as error in every estimate, so choices made through it stay honest.
+constexpr double kSubspaceShare = 0.02;
+
+GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o) {
+  GlobalFrames g;
+  g.prepared = Prepare(a, aligned, budget, /*remove_mean=*/false);
+  if (o.part_pca_subspace)
+    g.has_subspace =
+        DominantTimeSubspace(g.prepared.y, kSubspaceShare * budget / g.prepared.amplification, &g.subspace);
+  return g;
+}
+
+PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSubspace* subspace, bool own_alignment,
+                        bool similarity, double budget, double noise_step, PartData* d) {
   // One part holding the whole mesh may need every component (noise, long
   // rich clips); parts of a decomposition are capped to bound the bases.
   const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
@@ -102,9 +124,24 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, bool own_ali
     d->amplification = global.amplification;
   }
   d->mean = RemoveMean(d->y, share, noise_step);
-  d->pca = ComputeGramPca(d->y, whole_mesh ? -1 : kMaxPartComponents);
+  const int wanted = whole_mesh ? -1 : kMaxPartComponents;
+  if (subspace && !own_alignment) {
+    // The part's rows of the projected global frames, less its quantized
+    // mean (a constant per row, which projects onto V^T 1).
+    const Eigen::Index j = subspace->v.cols();
+    Eigen::MatrixXd z(3 * Eigen::Index(np), j);
+    for (uint32_t i = 0; i < np; ++i)
+      for (uint32_t c = 0; c < 3; ++c) {
+        const double mean = Dequantize(d->mean.values[size_t(c) * np + i], d->mean.steps[c]);
+        z.row(3 * i + c) = subspace->z.row(3 * Eigen::Index(d->membership.vertices[i]) + c) -
+                           mean * subspace->v_sum.transpose();
+      }
+    d->pca = ProjectedPca(z, subspace->v, d->y.squaredNorm(), wanted, &d->bases);
+  } else {
+    d->pca = ComputeGramPca(d->y, wanted);
+  }
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
-  d->bases = SpatialBases(d->y, d->pca, kmax);
+  if (!(subspace && !own_alignment)) d->bases = SpatialBases(d->y, d->pca, kmax);
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
   // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
@@ -120,6 +157,8 @@ struct Layout {
   std::string description;  // how the decomposition was made, for the file's metadata
   bool aligned = false;  // global affine maps
   Prepared global;
+  bool has_subspace = false;
+  TimeSubspace subspace;  // of `global`'s frames (see GlobalFrames)
   std::vector<PartData> parts;
   std::vector<PartCandidate> candidates;
   Allocation alloc;
@@ -135,19 +174,22 @@ double PartTableBits(const std::vector<PartData>& parts, uint32_t n) {
   return 2.0 * n + 16.0 * std::max(0.0, memberships - n) + 72.0 * double(parts.size());
 }
 
-Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg, bool aligned, const EncodeOptions& o,
-                   double budget) {
+Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg, bool aligned,
+                   const GlobalFrames& frames, const EncodeOptions& o, double budget) {
   Layout l;
   l.seg = std::move(seg);
   l.aligned = aligned;
-  l.global = Prepare(a, aligned, budget, /*remove_mean=*/false);
+  l.global = frames.prepared;
+  l.has_subspace = frames.has_subspace;
+  l.subspace = frames.subspace;
   std::vector<PartMembership> memberships = BuildMemberships(graph, l.seg.part_of_group, l.seg.part_count, o.overlap);
   l.parts.resize(l.seg.part_count);
   l.candidates.resize(l.seg.part_count);
   const bool own_similarity = o.align == Alignment::kSimilarity;
   for (uint32_t p = 0; p < l.seg.part_count; ++p) {
     l.parts[p].membership = std::move(memberships[p]);
-    l.candidates[p] = BuildPart(a, l.global, own_similarity, own_similarity, budget, 0, &l.parts[p]);
+    l.candidates[p] = BuildPart(a, l.global, l.has_subspace ? &l.subspace : nullptr, own_similarity, own_similarity,
+                                budget, 0, &l.parts[p]);
   }
   l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
   l.bits = l.alloc.bits + (aligned ? EstimateBits(l.global.alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
@@ -195,7 +237,9 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
                     s.min_part_fraction);
     return std::string(text) + (o.passes >= 3 ? ", three passes" : ", two passes");
   };
-  ParallelFor(settings.size(), o.threads, [&](size_t i) { segs[i] = Segment(a, graph, settings[i], o.passes); });
+  AnalysisCache analyses;  // the settings differ in growing only
+  ParallelFor(settings.size(), o.threads,
+              [&](size_t i) { segs[i] = Segment(a, graph, settings[i], o.passes, &analyses); });
   // Settings that give the same decomposition are scored once.
   std::vector<size_t> distinct;
   for (size_t i = 0; i < segs.size(); ++i) {
@@ -216,9 +260,11 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   else globals = {false, true};
   say("scoring " + std::to_string(distinct.size()) + " decompositions");
   std::vector<Layout> first(globals.size());
+  std::vector<GlobalFrames> frames(globals.size());
   ParallelFor(globals.size(), o.threads, [&](size_t i) {
     try {
-      first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], o, budget);
+      frames[i] = MakeGlobalFrames(a, globals[i], budget, o);
+      first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], frames[i], o, budget);
     } catch (const Error&) {
       if (!globals[i] || globals.size() == 1) throw;  // affine maps singular once quantized: not a candidate
     }
@@ -231,7 +277,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   ParallelFor(distinct.size() - 1, o.threads,
               [&](size_t i) {
                 try {
-                  layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, o, budget);
+                  layouts[i + 1] = BuildLayout(a, graph, segs[distinct[i + 1]], aligned, frames[g], o, budget);
                 } catch (const Error&) {
                   return;  // maps singular once quantized: not a candidate (bits stay infinite)
                 }
@@ -250,7 +296,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     if (smoothed.part_of_group != layouts[chosen].seg.part_of_group) {
       say("scoring the decomposition with smoothed borders");
       try {
-        smoothed_layout = BuildLayout(a, graph, std::move(smoothed), aligned, o, budget);
+        smoothed_layout = BuildLayout(a, graph, std::move(smoothed), aligned, frames[g], o, budget);
         smoothed_layout.description = layouts[chosen].description + ", borders smoothed (Eq. 6)";
       } catch (const Error&) {
         smoothed_layout = Layout();  // maps singular once quantized: not a candidate
@@ -294,7 +340,9 @@ EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o
   one.part_of_group.assign(graph.group_count(), 0);
   EncodeOptions single = o;
   single.align = m > 1 ? Alignment::kSimilarity : Alignment::kNone;
-  Layout layout = BuildLayout(a, graph, std::move(one), false, single, budget);
+  GlobalFrames frames;
+  frames.prepared = Prepare(a, false, budget, /*remove_mean=*/false);  // the part's own maps replace it
+  Layout layout = BuildLayout(a, graph, std::move(one), false, frames, single, budget);
   layout.description = "one part with its own similarity maps";
   return EncodeLayout(a, single, graph, std::move(layout), budget);
 }
@@ -352,7 +400,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
           own.membership = parts[p].membership;
           PartCandidate own_candidate;
           try {
-            own_candidate = BuildPart(a, global, true, similarity, budget, 0, &own);
+            own_candidate = BuildPart(a, global, nullptr, true, similarity, budget, 0, &own);
           } catch (const Error&) {
             continue;  // maps of this part are singular once quantized: it keeps what it has
           }
@@ -390,9 +438,14 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     say("requantizing maps and means");
     noise_step = step;
     ++requantized;
-    if (aligned) global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
+    if (aligned) {
+      global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
+      if (layout.has_subspace) layout.subspace.z = global.y * layout.subspace.v;  // same subspace, requantized maps
+    }
+    const TimeSubspace* subspace = layout.has_subspace ? &layout.subspace : nullptr;
     ParallelFor(seg.part_count, o.threads, [&](size_t p) {
-      candidates[p] = BuildPart(a, global, parts[p].own_alignment, parts[p].similarity, budget, noise_step, &parts[p]);
+      candidates[p] = BuildPart(a, global, subspace, parts[p].own_alignment, parts[p].similarity, budget, noise_step,
+                                &parts[p]);
     });
   };
   requantize(alloc.delta);

@@ -141,4 +141,54 @@ Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k
   return u;
 }
 
+bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out) {
+  const Eigen::Index m = y.cols();
+  if (m < kPartialSolveSide || y.rows() < m) return false;
+  Eigen::MatrixXd centred = y;
+  centred.colwise() -= y.rowwise().mean();
+  const GramPca pca = ComputeGramPca(centred, int(m / 2));
+  Eigen::Index j = pca.energy.size();
+  double tail = 0;
+  while (j > 0 && tail + std::max(0.0, pca.energy(j - 1)) <= floor) tail += std::max(0.0, pca.energy(--j));
+  j = std::max<Eigen::Index>(j, 1);
+  if (j > m / 2 || j > pca.time.cols()) return false;
+  out->v.resize(m, j + 1);
+  out->v.leftCols(j) = pca.time.leftCols(j);
+  // Parts remove their own quantized means, which differ from the exact
+  // ones by a constant per row: the constant direction keeps that inside.
+  Eigen::VectorXd ones = Eigen::VectorXd::Constant(m, 1.0 / std::sqrt(double(m)));
+  for (int pass = 0; pass < 2; ++pass) ones -= out->v.leftCols(j) * (out->v.leftCols(j).transpose() * ones);
+  const double norm = ones.norm();
+  if (norm > 1e-6) {
+    out->v.col(j) = ones / norm;
+  } else {
+    out->v.conservativeResize(m, j);
+  }
+  out->v_sum = out->v.transpose() * Eigen::VectorXd::Ones(m);
+  out->z = y * out->v;
+  return true;
+}
+
+GramPca ProjectedPca(const Eigen::MatrixXd& z, const Eigen::MatrixXd& v, double total, int max_vectors,
+                     Eigen::MatrixXd* bases) {
+  const Eigen::Index j = z.cols();
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(j, j);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(z.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(gram.selfadjointView<Eigen::Lower>());
+  const Eigen::VectorXd values = solver.eigenvalues().reverse();
+  const Eigen::MatrixXd w = solver.eigenvectors().rowwise().reverse();
+  GramPca pca;
+  pca.rank = RankOf(values);
+  double captured = 0;
+  for (Eigen::Index i = 0; i < j; ++i) captured += std::max(0.0, values(i));
+  pca.energy.resize(j + 1);
+  pca.energy.head(j) = values;
+  pca.energy(j) = std::max(0.0, total - captured);
+  pca.time = v * w;
+  const int k = max_vectors < 0 ? pca.rank : std::min(pca.rank, max_vectors);
+  *bases = z * w.leftCols(k);
+  for (int c = 0; c < k; ++c) bases->col(c) /= std::sqrt(values(c));
+  return pca;
+}
+
 }  // namespace mpca::enc

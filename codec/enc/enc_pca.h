@@ -23,4 +23,30 @@ GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors = -1);
 // The first k spatial bases U_k = Y V_k diag(1/sigma), 3N x k, unit columns.
 Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k);
 
+// The time subspace that holds nearly all of a sequence's motion, shared by
+// the parts cut from it: a part's PCA is then solved on J x J instead of
+// M x M (its rows are rows of the same data). What the subspace misses is
+// measured per part and counted as error no component removes, so rates
+// estimated through it are never optimistic.
+struct TimeSubspace {
+  Eigen::MatrixXd v;      // M x J, orthonormal; the constant direction included
+  Eigen::VectorXd v_sum;  // V^T 1: where a constant row (a part's mean) projects
+  Eigen::MatrixXd z;      // Y V for the data rows it was last projected from, 3N x J
+};
+
+// The leading time vectors of y's (row-centred) PCA whose discarded energy
+// is at most `floor`, plus the constant direction, and z = Y V. False when
+// that would keep more than half of the frames' dimensions (nothing saved)
+// or there are too few frames to gain from it.
+bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out);
+
+// PCA of rows Y_p whose projection z = Y_p V is given, with V a subspace's
+// basis and total = ||Y_p||^2. The first J entries of `energy` are the
+// eigenvalues within the subspace; one more entry holds what it misses, so
+// Residual(k) stays the error of keeping k components (rank and the time
+// vectors cover the first J only). Writes the first min(rank, max_vectors)
+// (all when -1) unit spatial bases, Z W diag(1/sigma) = Y_p V_time diag(1/sigma).
+GramPca ProjectedPca(const Eigen::MatrixXd& z, const Eigen::MatrixXd& v, double total, int max_vectors,
+                     Eigen::MatrixXd* bases);
+
 }  // namespace mpca::enc

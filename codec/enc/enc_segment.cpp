@@ -118,10 +118,15 @@ double SimilarityQuantile(const MotionAnalysis& an, double q) {
 }
 
 // Grows and merges inside `subset`; writes global part labels from *next.
+MotionAnalysis Analyse(AnalysisCache* cache, const Animation& a, const MeshGraph& g,
+                       const std::vector<uint32_t>& subset, double diagonal, const MotionOptions& o) {
+  return cache ? cache->Analyse(a, g, subset, diagonal, o) : AnalyseMotion(a, g, subset, diagonal, o);
+}
+
 void DecomposeSubset(const Animation& a, const MeshGraph& g, const std::vector<uint32_t>& subset,
                      double diagonal, size_t min_size, const MotionOptions& o, std::vector<uint32_t>& part,
-                     uint32_t* next, MotionAnalysis* analysis_out) {
-  MotionAnalysis an = AnalyseMotion(a, g, subset, diagonal, o);
+                     uint32_t* next, MotionAnalysis* analysis_out, AnalysisCache* cache) {
+  MotionAnalysis an = Analyse(cache, a, g, subset, diagonal, o);
   uint32_t count = 0;
   const double threshold = o.grow_quantile > 0 ? SimilarityQuantile(an, o.grow_quantile) : o.grow_threshold;
   std::vector<uint32_t> label = Grow(an, threshold, &count);
@@ -145,13 +150,45 @@ Eigen::Vector3d Centroid(const Animation& a, const MeshGraph& g, const std::vect
 
 }  // namespace
 
-Segmentation Segment(const Animation& a, const MeshGraph& g, const MotionOptions& o, int passes) {
+MotionAnalysis AnalysisCache::Analyse(const Animation& a, const MeshGraph& g, const std::vector<uint32_t>& subset_in,
+                                      double diagonal, const MotionOptions& o) {
+  std::vector<uint32_t> subset = subset_in;  // all groups, spelt out, so both spellings share an entry
+  if (subset.empty())
+    for (uint32_t x = 0; x < g.group_count(); ++x) subset.push_back(x);
+  const double thresholds[4] = {o.complexity_threshold, o.correlation_threshold, o.epsilon, o.analysis_energy};
+  auto same = [&](const Entry& e) {
+    return e.subset == subset && e.max_bases == o.max_analysis_bases &&
+           std::equal(std::begin(thresholds), std::end(thresholds), std::begin(e.thresholds));
+  };
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (const Entry& e : entries_)
+    if (same(e)) {
+      const std::shared_future<MotionAnalysis> made = e.analysis;
+      lock.unlock();  // wait outside the lock
+      return made.get();
+    }
+  std::promise<MotionAnalysis> promise;
+  entries_.push_back({subset, {thresholds[0], thresholds[1], thresholds[2], thresholds[3]}, o.max_analysis_bases,
+                      promise.get_future().share()});
+  lock.unlock();
+  try {
+    MotionAnalysis analysis = AnalyseMotion(a, g, subset, diagonal, o);
+    promise.set_value(analysis);
+    return analysis;
+  } catch (...) {
+    promise.set_exception(std::current_exception());
+    throw;
+  }
+}
+
+Segmentation Segment(const Animation& a, const MeshGraph& g, const MotionOptions& o, int passes,
+                     AnalysisCache* cache) {
   Segmentation seg;
   const uint32_t groups = uint32_t(g.group_count());
   const double diagonal = BoundingDiagonal(a);
   const size_t min_size = std::max<size_t>(4, size_t(std::ceil(o.min_part_fraction * groups)));
   seg.part_of_group.assign(groups, 0);
-  seg.analysis = AnalyseMotion(a, g, {}, diagonal, o);
+  seg.analysis = Analyse(cache, a, g, {}, diagonal, o);
   if (passes >= 2 && seg.analysis.analysis_bases > 0) {
     // Components are parts from the start; each is grown on its own.
     std::vector<std::vector<uint32_t>> by_component(g.component_count);
@@ -162,7 +199,7 @@ Segmentation Segment(const Animation& a, const MeshGraph& g, const MotionOptions
         for (uint32_t x : members) seg.part_of_group[x] = next;
         ++next;
       } else {
-        DecomposeSubset(a, g, members, diagonal, min_size, o, seg.part_of_group, &next, nullptr);
+        DecomposeSubset(a, g, members, diagonal, min_size, o, seg.part_of_group, &next, nullptr, cache);
       }
     }
     seg.part_count = next;
@@ -174,7 +211,7 @@ Segmentation Segment(const Animation& a, const MeshGraph& g, const MotionOptions
       std::vector<uint32_t> relabel(groups);
       for (const auto& list : members) {
         if (list.size() > split) {
-          DecomposeSubset(a, g, list, diagonal, min_size, o, relabel, &next3, nullptr);
+          DecomposeSubset(a, g, list, diagonal, min_size, o, relabel, &next3, nullptr, cache);
         } else {
           for (uint32_t x : list) relabel[x] = next3;
           ++next3;

@@ -41,6 +41,11 @@ struct EncodeOptions {
   // smaller. On: never larger, and 2-10 % smaller on four of eleven corpus
   // entries, for about 30 % more encode time (bench/results.md, "Segmentation").
   bool smooth_boundaries = true;
+  // motion: parts' PCAs solved inside the sequence's dominant time subspace
+  // (what it misses, at most 2 % of the error budget, is counted as error):
+  // a J x J eigenproblem per part instead of M x M. Off: each part's own
+  // full PCA, for measuring what the shortcut costs (bench/results.md).
+  bool part_pca_subspace = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =
