@@ -1,8 +1,9 @@
 // The decoded, dequantized contents of an mpca file: what reconstruction
 // reads. A file is a set of parts (one, covering every vertex, in version
-// 1 files); each part has its own PCA. Layouts: mean[3n] and each basis
-// [3n] hold x y z per part vertex; coefficients[M][k]; alignment maps are
-// [M][12], the row-major 3x4 map [L | t] from aligned space to frame space.
+// 1 files); each part has its own PCA. Layouts: mean[3n] holds x y z per
+// part vertex; the bases are in chunks of kBasisLanes coordinates (see
+// BasisIndex); coefficients[M][k]; alignment maps are [M][12], the
+// row-major 3x4 map [L | t] from aligned space to frame space.
 #pragma once
 #include <cstdint>
 
@@ -11,13 +12,29 @@
 
 namespace mpca::dec {
 
+// Bases are stored chunk by chunk: kBasisLanes consecutive coordinates (x y
+// z of successive vertices) of basis 0, the same coordinates of basis 1,
+// ..., then the next chunk; the last, shorter chunk holds the remaining r
+// coordinates the same way. Reconstruction sums a chunk over every basis
+// reading memory in order, which a prefetcher follows (one plane per basis
+// is k streams at once). Exactly 3n * k floats, no padding.
+constexpr uint32_t kBasisLanes = 16;
+
+// Index of coordinate `coord` (3 * vertex + axis) of basis j in a part of
+// n vertices and k bases.
+inline uint64_t BasisIndex(uint32_t n, uint32_t k, uint32_t j, uint64_t coord) {
+  const uint64_t full = 3 * uint64_t(n) / kBasisLanes * kBasisLanes;  // coordinates in whole chunks
+  if (coord < full) return (coord - coord % kBasisLanes) * k + uint64_t(j) * kBasisLanes + coord % kBasisLanes;
+  return full * k + uint64_t(j) * (3 * uint64_t(n) - full) + (coord - full);
+}
+
 struct Part {
   uint32_t vertex_count = 0, component_count = 0;
   uint32_t shared_count = 0;         // vertices this part shares with another
   uint32_t* vertices = nullptr;      // input vertex ids, distinct; nullptr = all, in order
   float* weights = nullptr;          // blend weights normalised per vertex; nullptr = 1
   float* mean = nullptr;
-  float* bases = nullptr;
+  float* bases = nullptr;            // 3n * k floats, laid out by BasisIndex
   float* coefficients = nullptr;
   float* alignment = nullptr;        // the part's own maps, or nullptr
   uint8_t flags = 0;                 // PART entry flags (own maps, similarity)

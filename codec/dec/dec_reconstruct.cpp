@@ -14,9 +14,18 @@ namespace {
 // basis is added, and the scratch lives on the stack (no allocation).
 constexpr uint32_t kBlock = 256;
 
+// GCC would otherwise vectorize the loop over bases (constant stride
+// kBasisLanes, after unrolling the lanes) with shuffles, at half the speed
+// of summing the unrolled lanes as vectors (measured, BM_DecodeFrame).
+#if defined(__GNUC__) && !defined(__clang__)
+#define MPCA_SUM_LANES_AS_VECTORS __attribute__((optimize("no-tree-loop-vectorize")))
+#else
+#define MPCA_SUM_LANES_AS_VECTORS
+#endif
+
 // Mean plus weighted bases of part vertices [begin, begin + count) at
 // `frame`, in aligned space, into block.
-void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count, float* __restrict block) {
+MPCA_SUM_LANES_AS_VECTORS void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count, float* __restrict block) {
   const uint32_t n = part.vertex_count, k = part.component_count;
   const float* c = part.coefficients + uint64_t(frame) * k;
   const uint32_t len = 3 * count;
@@ -25,27 +34,32 @@ void PartBlock(const Part& part, uint32_t frame, uint32_t begin, uint32_t count,
     std::memcpy(block, mean, len * sizeof(float));
     return;
   }
-  // Sixteen coordinates at a time are summed over every basis in registers
-  // (loads of the bases only, no block traffic per basis). Each sum still
-  // runs mean + c0 e0 + c1 e1 + ... in increasing j, spec section 5's order.
-  const uint64_t plane = 3 * uint64_t(n);
-  const float* e = part.bases + 3 * uint64_t(begin);
-  constexpr uint32_t kLanes = 16;
+  // A chunk of kBasisLanes coordinates is summed over every basis in
+  // registers, reading the chunk's bases in memory order (BasisIndex). Each
+  // sum still runs mean + c0 e0 + c1 e1 + ... in increasing j, spec section
+  // 5's order. Blocks start on a chunk (3 * kBlock is a multiple of it).
+  static_assert(3 * kBlock % kBasisLanes == 0, "blocks must start on a basis chunk");
+  constexpr uint32_t kLanes = kBasisLanes;
+  const uint64_t first = 3 * uint64_t(begin);
   uint32_t i = 0;
   for (; i + kLanes <= len; i += kLanes) {
+    const float* e = part.bases + BasisIndex(n, k, 0, first + i);
     float sum[kLanes];
     for (uint32_t t = 0; t < kLanes; ++t) sum[t] = mean[i + t];
-    for (uint32_t j = 0; j < k; ++j) {
+    for (uint32_t j = 0; j < k; ++j, e += kLanes) {
       const float w = c[j];
-      const float* ej = e + j * plane + i;
-      for (uint32_t t = 0; t < kLanes; ++t) sum[t] += w * ej[t];
+      for (uint32_t t = 0; t < kLanes; ++t) sum[t] += w * e[t];
     }
     for (uint32_t t = 0; t < kLanes; ++t) block[i + t] = sum[t];
   }
-  for (; i < len; ++i) {
-    float sum = mean[i];
-    for (uint32_t j = 0; j < k; ++j) sum += c[j] * e[j * plane + i];
-    block[i] = sum;
+  if (i < len) {  // the part's last, shorter chunk: r coordinates per basis
+    const uint32_t r = len - i;
+    const float* e = part.bases + BasisIndex(n, k, 0, first + i);
+    for (uint32_t t = 0; t < r; ++t) {
+      float sum = mean[i + t];
+      for (uint32_t j = 0; j < k; ++j) sum += c[j] * e[uint64_t(j) * r + t];
+      block[i + t] = sum;
+    }
   }
 }
 

@@ -168,7 +168,9 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
-      PlanarToInterleaved(planar + uint64_t(j) * 3 * n, n, part->bases + uint64_t(j) * 3 * n);
+      for (uint32_t c = 0; c < 3; ++c)
+        for (uint32_t i = 0; i < n; ++i)
+          part->bases[BasisIndex(n, k, j, 3 * uint64_t(i) + c)] = planar[(uint64_t(j) * 3 + c) * n + i];
   memory.Free(planar);
   if (s != MPCA_OK) return s;
   // Stored per component over time (runs of M); used per frame.

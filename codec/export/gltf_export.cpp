@@ -335,11 +335,12 @@ GltfExportReport ExportGltf(const std::vector<uint8_t>& bytes, const std::string
     for (uint32_t j = 0; j < part.component_count; ++j) {
       Target t;
       t.name = "part" + std::to_string(p) + "_pc" + std::to_string(j);
-      const float* e = part.bases + uint64_t(j) * 3 * part.vertex_count;
       for (uint32_t i : order) {
         t.vertices.push_back(id(i));
         const float w = part.weights ? part.weights[i] : 1.0f;
-        for (int c = 0; c < 3; ++c) t.deltas.push_back(w * e[3 * i + c]);
+        for (uint32_t c = 0; c < 3; ++c)
+          t.deltas.push_back(
+              w * part.bases[dec::BasisIndex(part.vertex_count, part.component_count, j, 3 * uint64_t(i) + c)]);
       }
       for (uint32_t f = 0; f < frames; ++f) t.weights.push_back(part.coefficients[uint64_t(f) * part.component_count + j]);
       targets.push_back(std::move(t));
