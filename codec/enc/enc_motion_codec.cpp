@@ -186,11 +186,13 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
   l.parts.resize(l.seg.part_count);
   l.candidates.resize(l.seg.part_count);
   const bool own_similarity = o.align == Alignment::kSimilarity;
-  for (uint32_t p = 0; p < l.seg.part_count; ++p) {
+  // Parts are independent; layouts scored side by side nest this loop (a
+  // few more threads than cores for a moment, the same bytes).
+  ParallelFor(l.seg.part_count, o.threads, [&](size_t p) {
     l.parts[p].membership = std::move(memberships[p]);
     l.candidates[p] = BuildPart(a, l.global, l.has_subspace ? &l.subspace : nullptr, own_similarity, own_similarity,
                                 budget, 0, &l.parts[p]);
-  }
+  });
   l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
   l.bits = l.alloc.bits + (aligned ? EstimateBits(l.global.alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
   return l;
