@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <system_error>
 #include <string>
@@ -82,10 +83,11 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
 // The frames every part without its own maps is cut from: the global
 // alignment (none or affine) and, when it pays, their dominant time
 // subspace with the frames projected onto it.
+// Shared, not copied, by every layout scored under them (a long clip's
+// frames are hundreds of megabytes).
 struct GlobalFrames {
-  Prepared prepared;
-  bool has_subspace = false;
-  TimeSubspace subspace;
+  std::shared_ptr<const Prepared> prepared;
+  std::shared_ptr<const TimeSubspace> subspace;  // null: parts solve their full PCA
 };
 
 // What the subspace may miss: a small share of the squared-error budget,
@@ -94,10 +96,12 @@ constexpr double kSubspaceShare = 0.02;
 
 GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o) {
   GlobalFrames g;
-  g.prepared = Prepare(a, aligned, budget, /*remove_mean=*/false);
-  if (o.part_pca_subspace)
-    g.has_subspace =
-        DominantTimeSubspace(g.prepared.y, kSubspaceShare * budget / g.prepared.amplification, &g.subspace);
+  auto prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false));
+  auto subspace = std::make_shared<TimeSubspace>();
+  if (o.part_pca_subspace &&
+      DominantTimeSubspace(prepared->y, kSubspaceShare * budget / prepared->amplification, subspace.get()))
+    g.subspace = std::move(subspace);
+  g.prepared = std::move(prepared);
   return g;
 }
 
@@ -156,9 +160,7 @@ struct Layout {
   Segmentation seg;
   std::string description;  // how the decomposition was made, for the file's metadata
   bool aligned = false;  // global affine maps
-  Prepared global;
-  bool has_subspace = false;
-  TimeSubspace subspace;  // of `global`'s frames (see GlobalFrames)
+  GlobalFrames frames;
   std::vector<PartData> parts;
   std::vector<PartCandidate> candidates;
   Allocation alloc;
@@ -179,9 +181,7 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
   Layout l;
   l.seg = std::move(seg);
   l.aligned = aligned;
-  l.global = frames.prepared;
-  l.has_subspace = frames.has_subspace;
-  l.subspace = frames.subspace;
+  l.frames = frames;
   std::vector<PartMembership> memberships = BuildMemberships(graph, l.seg.part_of_group, l.seg.part_count, o.overlap);
   l.parts.resize(l.seg.part_count);
   l.candidates.resize(l.seg.part_count);
@@ -190,11 +190,14 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
   // few more threads than cores for a moment, the same bytes).
   ParallelFor(l.seg.part_count, o.threads, [&](size_t p) {
     l.parts[p].membership = std::move(memberships[p]);
-    l.candidates[p] = BuildPart(a, l.global, l.has_subspace ? &l.subspace : nullptr, own_similarity, own_similarity,
-                                budget, 0, &l.parts[p]);
+    l.candidates[p] = BuildPart(a, *frames.prepared, frames.subspace.get(), own_similarity, own_similarity, budget, 0,
+                                &l.parts[p]);
+    // The frames are not needed again until EncodeLayout requantizes,
+    // which rebuilds them: a scored layout keeps only its PCAs and bases.
+    l.parts[p].y = Eigen::MatrixXd();
   });
   l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
-  l.bits = l.alloc.bits + (aligned ? EstimateBits(l.global.alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
+  l.bits = l.alloc.bits + (aligned ? EstimateBits(frames.prepared->alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
   return l;
 }
 
@@ -276,6 +279,8 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   std::vector<Layout> layouts(distinct.size());
   layouts[0] = std::move(first[g]);
   layouts[0].description = describe(settings[distinct[0]]);
+  first.clear();  // the other alignment's layout and frames are done with
+  if (frames.size() == 2) frames[1 - g] = GlobalFrames();
   ParallelFor(distinct.size() - 1, o.threads,
               [&](size_t i) {
                 try {
@@ -288,6 +293,8 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   size_t chosen = 0;
   for (size_t i = 1; i < layouts.size(); ++i)
     if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  for (size_t i = 0; i < layouts.size(); ++i)
+    if (i != chosen) layouts[i] = Layout();
   // Eq. 6 boundary smoothing, when asked for: the smoothed decomposition is
   // scored, encoded when its estimate is close, and kept only
   // where its file is smaller (estimates rank, files decide).
@@ -342,8 +349,8 @@ EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o
   one.part_of_group.assign(graph.group_count(), 0);
   EncodeOptions single = o;
   single.align = m > 1 ? Alignment::kSimilarity : Alignment::kNone;
-  GlobalFrames frames;
-  frames.prepared = Prepare(a, false, budget, /*remove_mean=*/false);  // the part's own maps replace it
+  GlobalFrames frames;  // the part's own maps replace these
+  frames.prepared = std::make_shared<Prepared>(Prepare(a, false, budget, /*remove_mean=*/false));
   Layout layout = BuildLayout(a, graph, std::move(one), false, frames, single, budget);
   layout.description = "one part with its own similarity maps";
   return EncodeLayout(a, single, graph, std::move(layout), budget);
@@ -357,7 +364,9 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const Segmentation& seg = layout.seg;
   const bool aligned = layout.aligned;
-  Prepared& global = layout.global;
+  // Replaced, not modified, when maps are requantized: other layouts share it.
+  std::shared_ptr<const Prepared> global_frames = layout.frames.prepared;
+  std::shared_ptr<const TimeSubspace> subspace = layout.frames.subspace;
   std::vector<PartData>& parts = layout.parts;
   std::vector<PartCandidate>& candidates = layout.candidates;
   Allocation& alloc = layout.alloc;
@@ -376,7 +385,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     // The global maps are paid once by the parts that use them: each such
     // part is charged its share, so the last users of the global maps see
     // their whole cost. Passes repeat while parts switch.
-    const double global_bits = aligned ? EstimateBits(global.alignment) : 0;
+    const double global_bits = aligned ? EstimateBits(global_frames->alignment) : 0;
     for (int pass = 0; pass < 4; ++pass) {
       int users = 0;
       for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
@@ -402,7 +411,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
           own.membership = parts[p].membership;
           PartCandidate own_candidate;
           try {
-            own_candidate = BuildPart(a, global, nullptr, true, similarity, budget, 0, &own);
+            own_candidate = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, &own);
           } catch (const Error&) {
             continue;  // maps of this part are singular once quantized: it keeps what it has
           }
@@ -441,13 +450,19 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     noise_step = step;
     ++requantized;
     if (aligned) {
-      global = Prepare(a, aligned, budget, /*remove_mean=*/false, noise_step);
-      if (layout.has_subspace) layout.subspace.z = global.y * layout.subspace.v;  // same subspace, requantized maps
+      auto requantized_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step));
+      if (subspace) {  // the same subspace, the requantized frames projected onto it
+        auto projected = std::make_shared<TimeSubspace>();
+        projected->v = subspace->v;
+        projected->v_sum = subspace->v_sum;
+        projected->z = requantized_frames->y * subspace->v;
+        subspace = std::move(projected);
+      }
+      global_frames = std::move(requantized_frames);
     }
-    const TimeSubspace* subspace = layout.has_subspace ? &layout.subspace : nullptr;
     ParallelFor(seg.part_count, o.threads, [&](size_t p) {
-      candidates[p] = BuildPart(a, global, subspace, parts[p].own_alignment, parts[p].similarity, budget, noise_step,
-                                &parts[p]);
+      candidates[p] = BuildPart(a, *global_frames, subspace.get(), parts[p].own_alignment, parts[p].similarity, budget,
+                                noise_step, &parts[p]);
     });
   };
   requantize(alloc.delta);
@@ -464,7 +479,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   contents.fps = float(a.fps);
   contents.aligned = aligned && any_global;
   contents.topology = topology.payload;
-  contents.alignment = global.alignment;
+  contents.alignment = global_frames->alignment;
   contents.multipart = true;
   contents.zstd_level = std::min(o.zstd_level, 3);
   contents.parts.resize(seg.part_count);
@@ -492,7 +507,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
     uint32_t total_k = 0;
-    contents.alignment = global.alignment;
+    contents.alignment = global_frames->alignment;
     for (uint32_t p = 0; p < seg.part_count; ++p) {
       contents.parts[p].mean = parts[p].mean;
       contents.parts[p].alignment = parts[p].alignment;
