@@ -12,10 +12,16 @@ compares like with like on this machine.
 
     python3 bench/encode_table.py build            # needs build/mpca-enc, build/mpca-gen
     python3 bench/encode_table.py build --no-write # print only
+    python3 bench/encode_table.py build --no-large # corpus rows only
+
+The last row is a generated stand-in for issue 12's large character: a
+skinned biped of 33 802 vertices, 1047 frames (35 s at 30 fps), 405 MiB
+of PC2, written to a temporary folder (about five minutes to encode).
 Only the Python standard library is used.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -56,13 +62,18 @@ def main():
     rows = ["| entry | vertices × frames | default s | default MiB | default bpvf | pca s | pca MiB | pca bpvf "
             "| default time / pca time |",
             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
-    for entry in ENTRIES:
-        path = os.path.join(CORPUS, entry, entry + ".pc2")
+    inputs = [(entry, os.path.join(CORPUS, entry, entry + ".pc2")) for entry in ENTRIES]
+    if "--no-large" not in sys.argv:
+        large = os.path.join(work, "biped-large.pc2")
+        subprocess.run([os.path.join(build, "mpca-gen"), "--kind", "biped", "--resolution", "130", "--frames",
+                        "1047", "-o", large, "-f"], check=True, stdout=subprocess.DEVNULL)
+        inputs.append(("generated biped (large character stand-in)", large))
+    for entry, path in inputs:
         if not os.path.exists(path):
             continue
         figures = {}
         for name, extra in METHODS:
-            out = os.path.join(work, f"{entry}-{name}.mpca")
+            out = os.path.join(work, f"out-{name}.mpca")
             r = run(enc, path, extra, out)
             if "error" in r:
                 print(f"{entry} {name}: {r['error']}", file=sys.stderr)
@@ -76,6 +87,7 @@ def main():
                     f"{d['bpvf']:.3f} | {p['seconds']:.2f} | {p['rss']:.0f} | {p['bpvf']:.3f} | "
                     f"{d['seconds'] / p['seconds']:.2f} |")
         print(rows[-1], flush=True)
+    shutil.rmtree(work, ignore_errors=True)
     table = "\n".join(rows)
     if write:
         replace_section(os.path.join(ROOT, "bench", "results.md"), "encode-table", table,
