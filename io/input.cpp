@@ -79,6 +79,19 @@ Animation ReadAnimation(const std::string& path, const InputOptions& options) {
 FrameReader::FrameReader(const std::string& path, const InputOptions& options) : path_(path) {
   std::error_code ec;
   pc2_ = LowerExtension(path) == ".pc2" && fs::is_regular_file(path, ec);
+  if (IsFramePattern(path) || fs::is_directory(path, ec)) {
+    // The first frame gives the counts and faces; later frames are read
+    // when their range is.
+    CheckFps(path, options);
+    obj_frames_ = ListObjSequence(path);
+    ObjMesh first = ReadObj(obj_frames_[0]);
+    head_.vertex_count = first.vertex_count();
+    head_.frame_count = uint32_t(obj_frames_.size());
+    head_.triangles = std::move(first.triangles);
+    head_.fps = options.fps;
+    head_.source = path;
+    return;
+  }
   if (!pc2_) {
     head_ = ReadAnimation(path, options);
     return;
@@ -93,7 +106,7 @@ FrameReader::FrameReader(const std::string& path, const InputOptions& options) :
 }
 
 Animation FrameReader::Read(uint32_t first, uint32_t count) const {
-  if (!pc2_) return SliceFrames(head_, first, count);  // validated whole by ReadAnimation
+  if (!pc2_ && obj_frames_.empty()) return SliceFrames(head_, first, count);  // validated whole by ReadAnimation
   Animation a;
   a.vertex_count = head_.vertex_count;
   a.frame_count = count;
@@ -102,7 +115,8 @@ Animation FrameReader::Read(uint32_t first, uint32_t count) const {
   a.source = head_.source;
   const size_t frame_floats = size_t(head_.vertex_count) * 3;
   a.positions.resize(frame_floats * count);
-  ReadPc2Frames(path_, info_, first, count, a.positions.data());
+  if (pc2_) ReadPc2Frames(path_, info_, first, count, a.positions.data());
+  else ReadObjFrames(obj_frames_, head_.vertex_count, head_.triangles, first, count, a.positions.data());
   for (size_t i = 0; i < a.positions.size(); ++i)
     if (!std::isfinite(a.positions[i]))
       throw Error(path_ + ": non-finite coordinate at frame " + std::to_string(first + i / frame_floats) +

@@ -3,6 +3,7 @@
 // a printf pattern of frames.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "io/pc2.h"
 
@@ -18,10 +19,10 @@ struct InputOptions {
 
 Animation ReadAnimation(const std::string& path, const InputOptions& options);
 
-// An input read a range of frames at a time: PC2 caches from the file on
-// each call (memory is one range, not the sequence); other inputs are read
-// whole once and sliced. Each range is validated with frame numbers of the
-// whole input.
+// An input read a range of frames at a time: PC2 caches and OBJ sequences
+// from their files on each call (memory is one range, not the sequence);
+// glTF is read whole once and sliced. Each range is validated with frame
+// numbers of the whole input.
 class FrameReader {
  public:
   FrameReader(const std::string& path, const InputOptions& options);
@@ -34,6 +35,7 @@ class FrameReader {
   std::string path_;
   bool pc2_ = false;
   Pc2Info info_;
+  std::vector<std::string> obj_frames_;  // an OBJ sequence's files, in frame order
   Animation head_;   // counts, triangles, fps and source; all frames unless pc2_
 };
 

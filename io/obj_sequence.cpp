@@ -63,18 +63,24 @@ Animation ReadObjSequence(const std::string& where) {
   a.frame_count = uint32_t(files.size());
   a.triangles = first.triangles;
   a.source = where;
-  a.positions.reserve(size_t(a.vertex_count) * 3 * files.size());
-  a.positions.insert(a.positions.end(), first.positions.begin(), first.positions.end());
-  for (size_t f = 1; f < files.size(); ++f) {
-    ObjMesh m = ReadObj(files[f]);
-    if (m.vertex_count() != a.vertex_count)
-      throw Error(files[f] + ": frame " + std::to_string(f) + " has " + std::to_string(m.vertex_count()) +
-                  " vertices, the first frame has " + std::to_string(a.vertex_count));
-    if (m.triangles != a.triangles)
-      throw Error(files[f] + ": frame " + std::to_string(f) + " has different faces from the first frame");
-    a.positions.insert(a.positions.end(), m.positions.begin(), m.positions.end());
-  }
+  a.positions.resize(size_t(a.vertex_count) * 3 * files.size());
+  std::copy(first.positions.begin(), first.positions.end(), a.positions.begin());
+  ReadObjFrames(files, a.vertex_count, a.triangles, 1, a.frame_count - 1, a.positions.data() + first.positions.size());
   return a;
+}
+
+void ReadObjFrames(const std::vector<std::string>& files, uint32_t vertex_count,
+                   const std::vector<uint32_t>& triangles, uint32_t first, uint32_t count, float* out) {
+  if (uint64_t(first) + count > files.size()) throw Error("OBJ sequence: frames past the last file requested");
+  for (uint32_t f = first; f < first + count; ++f) {
+    ObjMesh m = ReadObj(files[f]);
+    if (m.vertex_count() != vertex_count)
+      throw Error(files[f] + ": frame " + std::to_string(f) + " has " + std::to_string(m.vertex_count()) +
+                  " vertices, the first frame has " + std::to_string(vertex_count));
+    if (m.triangles != triangles)
+      throw Error(files[f] + ": frame " + std::to_string(f) + " has different faces from the first frame");
+    std::copy(m.positions.begin(), m.positions.end(), out + size_t(f - first) * 3 * vertex_count);
+  }
 }
 
 void WriteObjSequence(const std::string& where, const Animation& a, uint32_t first_number) {

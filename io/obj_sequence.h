@@ -15,6 +15,13 @@ std::vector<std::string> ListObjSequence(const std::string& directory_or_pattern
 // error names the first frame that differs.
 Animation ReadObjSequence(const std::string& directory_or_pattern);
 
+// Frames [first, first + count) of a listed sequence into out (3 *
+// vertex_count floats each), each checked against the first frame's
+// vertex count and faces; errors name the frame's number in the sequence.
+// What a windowed encode reads one window at a time.
+void ReadObjFrames(const std::vector<std::string>& files, uint32_t vertex_count,
+                   const std::vector<uint32_t>& triangles, uint32_t first, uint32_t count, float* out);
+
 // Writes every frame as a pattern-named file (or directory/NNNN.obj),
 // numbered from `first_number`, each file all-or-nothing.
 void WriteObjSequence(const std::string& directory_or_pattern, const Animation& animation,

@@ -105,6 +105,29 @@ TEST(ObjSequence, MismatchedFrameIsNamed) {
   EXPECT_NE(e.find("2.obj"), std::string::npos) << e;
 }
 
+TEST(ObjSequence, FrameReaderReadsOnlyTheFramesOfARange) {
+  // A windowed encode reads one window of files at a time: a range equals
+  // the input's frames, and a broken file outside it is not even opened
+  // (so the sequence is never held whole); reading its range names it.
+  Animation a = test::SmallCreature();
+  ASSERT_GE(a.frame_count, 6u);
+  const std::string dir = test::TempDir("seqwindow");
+  for (uint32_t f = 0; f < a.frame_count; ++f) io::WriteObjFrame(dir + "/" + std::to_string(f) + ".obj", a, f);
+  const uint32_t broken = a.frame_count - 1;
+  WriteText(dir + "/" + std::to_string(broken) + ".obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  io::FrameReader reader(dir, {});
+  EXPECT_EQ(reader.vertex_count(), a.vertex_count);
+  EXPECT_EQ(reader.frame_count(), a.frame_count);
+  EXPECT_EQ(reader.triangle_count(), a.triangle_count());
+  const Animation range = reader.Read(2, 3);
+  ASSERT_EQ(range.frame_count, 3u);
+  const size_t frame = size_t(a.vertex_count) * 3;
+  EXPECT_EQ(range.positions, std::vector<float>(a.positions.begin() + 2 * frame, a.positions.begin() + 5 * frame));
+  EXPECT_EQ(range.triangles, a.triangles);
+  const std::string e = ErrorOf([&] { reader.Read(broken - 1, 2); });
+  EXPECT_NE(e.find("frame " + std::to_string(broken)), std::string::npos) << e;
+}
+
 TEST(Input, Pc2FindsTheObjBesideIt) {
   Animation a = test::SmallCreature();
   const std::string dir = test::TempDir("input");
