@@ -16,6 +16,7 @@
 #include "codec/enc/enc_align.h"
 #include "codec/common/similarity_map.h"
 #include <Eigen/Dense>
+#include "corpus/families.h"
 #include "io/input.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"
@@ -108,9 +109,18 @@ TEST(Segmentation, SharedAnalysesGiveTheSameDecompositions) {
   settings[2].grow_quantile = 0.5;
   settings[2].min_part_fraction = 0.02;
   settings[2].complexity_threshold = 0.02;  // a different analysis: must not reuse the others'
+  // Each analysis option on its own makes a different analysis.
+  for (int field = 0; field < 4; ++field) {
+    enc::MotionOptions s;
+    if (field == 0) s.correlation_threshold = 0.8;
+    if (field == 1) s.epsilon = 0.3;
+    if (field == 2) s.analysis_energy = 0.9;
+    if (field == 3) s.max_analysis_bases = 6;
+    settings.push_back(s);
+  }
   enc::AnalysisCache cache;
   for (int round = 0; round < 2; ++round)
-    for (int i = 2; i >= 0; --i) {
+    for (int i = int(settings.size()) - 1; i >= 0; --i) {
       const enc::Segmentation alone = enc::Segment(a, g, settings[size_t(i)], 3);
       const enc::Segmentation shared = enc::Segment(a, g, settings[size_t(i)], 3, &cache);
       EXPECT_EQ(shared.part_of_group, alone.part_of_group) << i;
@@ -149,6 +159,35 @@ TEST(MotionCodec, RoundTripMeetsTargetAndKeepsOrder) {
     EXPECT_LE(MeasureError(a, d.positions.data()).kg_percent, target);
     EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));
   }
+}
+
+TEST(MotionCodec, TimeSubspaceShortcutMeetsTheTargetLikeTheFullSolve) {
+  // Parts solve their PCA in the clip's time subspace from 128 frames on.
+  // Against the full per-part solve (the reference): the decoded file meets
+  // the target, measured here on the input, the size stays within 1 %, and
+  // the bytes do not depend on the thread count. Under affine alignment the
+  // subspace is re-projected when the maps are requantized.
+  for (corpus::Family family : {corpus::Family::kBiped, corpus::Family::kQuadruped})
+    for (Alignment align : {Alignment::kAuto, Alignment::kAffine}) {
+      const Animation a = corpus::GenerateFamily(family, {12, 160, 30.0});
+      EncodeOptions o;
+      o.threads = 1;
+      o.align = align;
+      const std::string what = corpus::FamilyName(family) + (align == Alignment::kAffine ? " affine" : " auto");
+      o.part_pca_subspace = false;
+      const EncodeResult full = EncodeMotion(a, o);
+      o.part_pca_subspace = true;
+      const EncodeResult shortcut = EncodeMotion(a, o);
+      ASSERT_EQ(shortcut.method, Method::kMotion) << what << ": the parts path must run";
+      EXPECT_GT(shortcut.parts.size(), 1u) << what;
+      EXPECT_TRUE(shortcut.target_met) << what;
+      const Animation back = DecodeAnimation(shortcut.bytes, what);
+      EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, o.target_error) << what;
+      EXPECT_LE(double(shortcut.bytes.size()), 1.01 * double(full.bytes.size())) << what;
+      EXPECT_GE(double(shortcut.bytes.size()), 0.97 * double(full.bytes.size())) << what;
+      o.threads = 2;
+      EXPECT_TRUE(EncodeMotion(a, o).bytes == shortcut.bytes) << what << ": thread count changed the bytes";
+    }
 }
 
 TEST(MotionCodec, PartsDecodeFramesIndependently) {

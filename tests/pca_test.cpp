@@ -131,6 +131,15 @@ TEST(TimeSubspace, EstimatesAreNeverOptimisticAndMissAtMostTheFloor) {
   }
   // The bases are unit and orthogonal: the encoder quantizes them as such.
   EXPECT_LT((bases.transpose() * bases - Eigen::MatrixXd::Identity(40, 40)).cwiseAbs().maxCoeff(), 1e-9);
+  // Shapes the encoder indexes by: rank and time vectors cover the subspace
+  // only; the one extra energy entry is what it misses.
+  EXPECT_LE(approx.rank, s.v.cols());
+  EXPECT_EQ(approx.time.cols(), s.v.cols());
+  EXPECT_EQ(approx.energy.size(), s.v.cols() + 1);
+  // All bases (max_vectors -1, the whole-mesh part): one per rank.
+  Eigen::MatrixXd all;
+  const enc::GramPca every = enc::ProjectedPca(Projected(s, 300, removed), s.v, part.squaredNorm(), -1, &all);
+  EXPECT_EQ(all.cols(), every.rank);
 }
 
 TEST(TimeSubspace, NotUsedWhereItSavesNothing) {
