@@ -352,10 +352,34 @@ uint32_t CheckBakeSize(const Context& cx, double duration, size_t vertices, cons
   return uint32_t(frame_count);
 }
 
-Animation ReadGltf(const std::string& path, const GltfOptions& options) {
+// Everything sampling needs, read once: the loaded model, the clip's
+// channels, the node order and rest state, the primitives and the skins.
+struct GltfClip::State {
+  std::string path;
+  tinygltf::Model model;
+  double fps = 30, duration = 0;
+  uint32_t frames = 0;
+  size_t vertex_total = 0;
+  std::vector<uint32_t> triangles;
+  std::vector<Channel> channels;
+  std::vector<std::pair<int, int>> order;  // (node, parent), depth-first pre-order
+  std::vector<NodeState> rest;
+  std::vector<Primitive> prims;
+  std::vector<std::vector<Mat4>> ibm;  // inverse bind matrices per skin
+};
+
+GltfClip::~GltfClip() = default;
+uint32_t GltfClip::vertex_count() const { return uint32_t(state_->vertex_total); }
+uint32_t GltfClip::frame_count() const { return state_->frames; }
+const std::vector<uint32_t>& GltfClip::triangles() const { return state_->triangles; }
+
+GltfClip::GltfClip(const std::string& path, const GltfOptions& options) : state_(std::make_unique<State>()) {
   if (!(std::isfinite(options.fps) && options.fps > 0 && options.fps <= 10000))
     throw Error(path + ": --fps must be in (0, 10000]");
-  tinygltf::Model model;
+  State& st = *state_;
+  st.path = path;
+  st.fps = options.fps;
+  tinygltf::Model& model = st.model;
   tinygltf::TinyGLTF loader;
   fs::path folder = fs::absolute(fs::path(path)).parent_path();
   tinygltf::FsCallbacks fs_callbacks{&tinygltf::FileExists, &tinygltf::ExpandFilePath,
@@ -371,9 +395,10 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
     std::string first = err.substr(0, err.find('\n'));
     throw Error(path + ": cannot load glTF" + (first.empty() ? "" : ": " + first));
   }
-  Context cx{model, path};
+  Context cx{model, st.path};
   const tinygltf::Animation* clip = FindClip(cx, options.clip);
-  std::vector<Channel> channels = LoadChannels(cx, *clip);
+  st.channels = LoadChannels(cx, *clip);
+  const std::vector<Channel>& channels = st.channels;
 
   // Scene roots and the pre-order node list.
   std::vector<int> roots;
@@ -386,7 +411,7 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
     for (size_t i = 0; i < model.nodes.size(); ++i) if (!is_child[i]) roots.push_back(int(i));
   }
   // (node, parent) in depth-first pre-order; a visited set stops cycles.
-  std::vector<std::pair<int, int>> order;
+  std::vector<std::pair<int, int>>& order = st.order;
   std::vector<bool> visited(model.nodes.size());
   std::vector<std::pair<int, int>> stack;
   for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, -1});
@@ -402,7 +427,8 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
   }
 
   // Rest state of every node.
-  std::vector<NodeState> rest(model.nodes.size());
+  std::vector<NodeState>& rest = st.rest;
+  rest.resize(model.nodes.size());
   for (size_t i = 0; i < model.nodes.size(); ++i) {
     const auto& n = model.nodes[i];
     NodeState& s = rest[i];
@@ -442,11 +468,8 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
   }
 
   // Triangle primitives of the scene, in the corpus vertex order.
-  Animation a;
-  a.source = path;
-  a.fps = options.fps;
-  std::vector<Primitive> prims;
-  size_t vertex_total = 0;
+  std::vector<Primitive>& prims = st.prims;
+  size_t& vertex_total = st.vertex_total;
   for (auto [node, parent] : order) {
     const auto& n = model.nodes[size_t(node)];
     if (n.mesh < 0) continue;
@@ -486,7 +509,7 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
         }
       }
       std::vector<uint32_t> tri = Triangulate(cx, p, count);
-      for (uint32_t v : tri) a.triangles.push_back(uint32_t(vertex_total + v));
+      for (uint32_t v : tri) st.triangles.push_back(uint32_t(vertex_total + v));
       prim.first_vertex = vertex_total;
       vertex_total += count;
       prims.push_back(std::move(prim));
@@ -496,7 +519,8 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
   if (vertex_total > UINT32_MAX / 4) cx.Fail("too many vertices");
 
   // Inverse bind matrices per skin.
-  std::vector<std::vector<Mat4>> ibm(model.skins.size());
+  std::vector<std::vector<Mat4>>& ibm = st.ibm;
+  ibm.resize(model.skins.size());
   for (size_t s = 0; s < model.skins.size(); ++s) {
     const auto& skin = model.skins[s];
     ibm[s].assign(skin.joints.size(), Mat4::Identity());
@@ -509,19 +533,23 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
     for (int joint : skin.joints) if (joint < 0 || size_t(joint) >= model.nodes.size()) cx.Fail("skin joint index out of range");
   }
 
-  const double duration = Duration(channels);
-  const uint32_t frames = CheckBakeSize(cx, duration, vertex_total, options);
-  a.vertex_count = uint32_t(vertex_total);
-  a.frame_count = frames;
-  a.positions.resize(size_t(frames) * vertex_total * 3);
+  st.duration = Duration(channels);
+  st.frames = CheckBakeSize(cx, st.duration, vertex_total, options);
+}
 
+void GltfClip::Bake(uint32_t first, uint32_t count, float* positions) const {
+  const State& st = *state_;
+  if (uint64_t(first) + count > st.frames) throw Error(st.path + ": frames past the clip's end requested");
+  const tinygltf::Model& model = st.model;
+  const Context cx{model, st.path};
+  const std::vector<Primitive>& prims = st.prims;
   std::vector<NodeState> state;
   std::vector<Mat4> joint_matrix;
   std::vector<double> value;
-  for (uint32_t f = 0; f < frames; ++f) {
-    const double t = std::min(f / options.fps, duration);
-    state = rest;
-    for (const Channel& c : channels) {
+  for (uint32_t f = first; f < first + count; ++f) {
+    const double t = std::min(f / st.fps, st.duration);
+    state = st.rest;
+    for (const Channel& c : st.channels) {
       NodeState& s = state[size_t(c.node)];
       value.resize(size_t(c.sampler.width));
       Sample(c.sampler, t, c.path == Path::kRotation, value.data());
@@ -534,10 +562,10 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
           break;
       }
     }
-    for (auto [node, parent] : order)
+    for (auto [node, parent] : st.order)
       state[size_t(node)].world = (parent >= 0 ? state[size_t(parent)].world : Mat4::Identity()) *
                                   LocalMatrix(state[size_t(node)]);
-    float* out = a.Frame(f);
+    float* out = positions + size_t(f - first) * st.vertex_total * 3;
     for (const Primitive& p : prims) {
       const NodeState& ns = state[size_t(p.node)];
       const size_t count = p.base.size() / 3;
@@ -545,7 +573,7 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
         const auto& skin = model.skins[size_t(p.skin)];
         joint_matrix.resize(skin.joints.size());
         for (size_t j = 0; j < skin.joints.size(); ++j)
-          joint_matrix[j] = state[size_t(skin.joints[j])].world * ibm[size_t(p.skin)][j];
+          joint_matrix[j] = state[size_t(skin.joints[j])].world * st.ibm[size_t(p.skin)][j];
       }
       for (size_t v = 0; v < count; ++v) {
         Vec3 pos(p.base[3 * v], p.base[3 * v + 1], p.base[3 * v + 2]);
@@ -568,6 +596,18 @@ Animation ReadGltf(const std::string& path, const GltfOptions& options) {
       }
     }
   }
+}
+
+Animation ReadGltf(const std::string& path, const GltfOptions& options) {
+  const GltfClip clip(path, options);
+  Animation a;
+  a.source = path;
+  a.fps = options.fps;
+  a.vertex_count = clip.vertex_count();
+  a.frame_count = clip.frame_count();
+  a.triangles = clip.triangles();
+  a.positions.resize(size_t(a.frame_count) * a.vertex_count * 3);
+  clip.Bake(0, a.frame_count, a.positions.data());
   return a;
 }
 

@@ -9,7 +9,10 @@
 // each primitive's vertices in accessor order; skinned meshes ignore their
 // own node transform, as the glTF specification says.
 #pragma once
+#include <cstdint>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "codec/common/animation.h"
 
@@ -24,5 +27,25 @@ struct GltfOptions {
 };
 
 Animation ReadGltf(const std::string& path, const GltfOptions& options);
+
+// A clip loaded and checked once, then sampled a range of frames at a time
+// (what a windowed encode reads, so that the bake is never held whole).
+// ReadGltf is this with one range of every frame.
+class GltfClip {
+ public:
+  GltfClip(const std::string& path, const GltfOptions& options);
+  ~GltfClip();
+  GltfClip(const GltfClip&) = delete;
+  GltfClip& operator=(const GltfClip&) = delete;
+  uint32_t vertex_count() const;
+  uint32_t frame_count() const;
+  const std::vector<uint32_t>& triangles() const;
+  // Frames [first, first + count) into out, 3 * vertex_count floats each.
+  void Bake(uint32_t first, uint32_t count, float* out) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace mpca::io

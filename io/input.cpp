@@ -92,6 +92,20 @@ FrameReader::FrameReader(const std::string& path, const InputOptions& options) :
     head_.source = path;
     return;
   }
+  const std::string ext = LowerExtension(path);
+  if ((ext == ".gltf" || ext == ".glb") && fs::is_regular_file(path, ec)) {
+    CheckFps(path, options);
+    GltfOptions g;
+    g.fps = options.fps;
+    g.clip = options.clip;
+    gltf_ = std::make_shared<const GltfClip>(path, g);
+    head_.vertex_count = gltf_->vertex_count();
+    head_.frame_count = gltf_->frame_count();
+    head_.triangles = gltf_->triangles();
+    head_.fps = options.fps;
+    head_.source = path;
+    return;
+  }
   if (!pc2_) {
     head_ = ReadAnimation(path, options);
     return;
@@ -106,7 +120,7 @@ FrameReader::FrameReader(const std::string& path, const InputOptions& options) :
 }
 
 Animation FrameReader::Read(uint32_t first, uint32_t count) const {
-  if (!pc2_ && obj_frames_.empty()) return SliceFrames(head_, first, count);  // validated whole by ReadAnimation
+  if (!pc2_ && obj_frames_.empty() && !gltf_) return SliceFrames(head_, first, count);  // validated by ReadAnimation
   Animation a;
   a.vertex_count = head_.vertex_count;
   a.frame_count = count;
@@ -116,6 +130,7 @@ Animation FrameReader::Read(uint32_t first, uint32_t count) const {
   const size_t frame_floats = size_t(head_.vertex_count) * 3;
   a.positions.resize(frame_floats * count);
   if (pc2_) ReadPc2Frames(path_, info_, first, count, a.positions.data());
+  else if (gltf_) gltf_->Bake(first, count, a.positions.data());
   else ReadObjFrames(obj_frames_, head_.vertex_count, head_.triangles, first, count, a.positions.data());
   for (size_t i = 0; i < a.positions.size(); ++i)
     if (!std::isfinite(a.positions[i]))

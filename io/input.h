@@ -2,9 +2,11 @@
 // OBJ topology), .gltf / .glb, a single .obj, a directory of .obj frames, or
 // a printf pattern of frames.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "io/gltf_reader.h"
 #include "io/pc2.h"
 
 #include "codec/common/animation.h"
@@ -20,9 +22,9 @@ struct InputOptions {
 Animation ReadAnimation(const std::string& path, const InputOptions& options);
 
 // An input read a range of frames at a time: PC2 caches and OBJ sequences
-// from their files on each call (memory is one range, not the sequence);
-// glTF is read whole once and sliced. Each range is validated with frame
-// numbers of the whole input.
+// from their files on each call, glTF sampled from its clip loaded once
+// (memory is one range, not the sequence); a single OBJ is one frame. Each
+// range is validated with frame numbers of the whole input.
 class FrameReader {
  public:
   FrameReader(const std::string& path, const InputOptions& options);
@@ -36,6 +38,7 @@ class FrameReader {
   bool pc2_ = false;
   Pc2Info info_;
   std::vector<std::string> obj_frames_;  // an OBJ sequence's files, in frame order
+  std::shared_ptr<const GltfClip> gltf_;
   Animation head_;   // counts, triangles, fps and source; all frames unless pc2_
 };
 

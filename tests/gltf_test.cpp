@@ -10,6 +10,7 @@
 
 #include "io/file_util.h"
 #include "io/gltf_reader.h"
+#include "io/input.h"
 #include "tests/test_support.h"
 
 using namespace mpca;
@@ -146,6 +147,30 @@ TEST(Gltf, RigidNodeAnimationBakesTheMovingMesh) {
       for (int c = 0; c < 3; ++c)  // the triangle's shape is rigid
         EXPECT_NEAR(a.Frame(f)[3 * v + c] - a.Frame(f)[c], a.Frame(0)[3 * v + c] - a.Frame(0)[c], 1e-6);
   EXPECT_NE(a.Frame(0)[1], a.Frame(a.frame_count - 1)[1]);
+}
+
+TEST(Gltf, FrameReaderSamplesARangeAsTheWholeBakeDoes) {
+  // A windowed encode samples a glTF clip one window at a time; each range
+  // must equal the same frames of the whole bake (the reference), and a
+  // range past the end is refused.
+  const std::string path = WriteAnimatedTriangle(test::TempDir("gltf-range"));
+  io::GltfOptions g;
+  g.clip = "cubic";
+  g.fps = 8;
+  const Animation whole = io::ReadGltf(path, g);
+  ASSERT_GE(whole.frame_count, 6u);
+  io::InputOptions in;
+  in.clip = "cubic";
+  in.fps = 8;
+  io::FrameReader reader(path, in);
+  EXPECT_EQ(reader.frame_count(), whole.frame_count);
+  EXPECT_EQ(reader.vertex_count(), whole.vertex_count);
+  const Animation range = reader.Read(3, 3);
+  const size_t frame = size_t(whole.vertex_count) * 3;
+  EXPECT_EQ(range.positions,
+            std::vector<float>(whole.positions.begin() + 3 * frame, whole.positions.begin() + 6 * frame));
+  EXPECT_EQ(range.triangles, whole.triangles);
+  EXPECT_THROW(reader.Read(whole.frame_count - 1, 2), Error);
 }
 
 TEST(Gltf, PointAndLinePrimitivesAreSkippedOrRefused) {
