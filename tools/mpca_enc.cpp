@@ -83,8 +83,9 @@ int main(int argc, char** argv) {
     tools::Progress progress("mpca-enc", !quiet && (verbose || tools::StderrIsTerminal()));
     const auto start = std::chrono::steady_clock::now();
     progress("reading " + input);
-    // PC2 caches are read a window at a time when the sequence is coded in
-    // windows, so memory follows the window, not the sequence length.
+    // Inputs are read a window at a time when the sequence is coded in
+    // windows (PC2 and OBJ frames from their files, glTF sampled per
+    // window), so memory follows the window, not the sequence length.
     std::unique_ptr<io::FrameReader> reader;
     Animation animation;
     if (demo && input == "generated:creature") {
