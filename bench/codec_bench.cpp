@@ -136,6 +136,46 @@ void BM_DecodeFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeFrame);
 
+// IEEE half from float, round to nearest even (what an engine uploading
+// half-float positions does itself; subnormal halves flush to zero, which
+// positions in a mesh's range never reach).
+uint16_t ToHalf(float value) {
+  uint32_t bits;
+  std::memcpy(&bits, &value, 4);
+  const uint32_t sign = (bits >> 16) & 0x8000u;
+  const int32_t exponent = int32_t((bits >> 23) & 0xffu) - 127 + 15;
+  uint32_t mantissa = bits & 0x7fffffu;
+  if (exponent <= 0) return uint16_t(sign);
+  if (exponent >= 31) return uint16_t(sign | 0x7c00u);
+  uint32_t half = sign | (uint32_t(exponent) << 10) | (mantissa >> 13);
+  const uint32_t rest = mantissa & 0x1fffu;
+  if (rest > 0x1000u || (rest == 0x1000u && (half & 1u))) ++half;  // carries into the exponent correctly
+  return uint16_t(half);
+}
+
+// An engine that keeps half-float positions (8 bytes a vertex, padded)
+// decodes floats and converts them: the conversion pass is all that a
+// decoder writing halves itself could save (its sums stay in float), so
+// this against BM_DecodeFrame bounds what such an API variant would gain.
+void BM_DecodeFrameToHalf(benchmark::State& state) {
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  mpca_decoder* d = file.decoder.get();
+  const mpca_info& info = file.info;
+  std::vector<float> scratch(size_t(info.vertex_count) * 3);
+  std::vector<uint16_t> vertices(size_t(info.vertex_count) * 4);
+  uint32_t frame = 0;
+  for (auto _ : state) {
+    mpca_decoder_decode_frame(d, frame, scratch.data(), 12, scratch.size() * 4);
+    for (uint32_t v = 0; v < info.vertex_count; ++v)
+      for (int c = 0; c < 3; ++c) vertices[4 * size_t(v) + c] = ToHalf(scratch[3 * size_t(v) + c]);
+    benchmark::DoNotOptimize(vertices.data());
+    frame = (frame + 1) % info.frame_count;
+  }
+  state.counters["vertices/s"] = benchmark::Counter(double(info.vertex_count) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DecodeFrameToHalf);
+
 // A game's update: a fractional time (two frames blended) plus normals
 // into an interleaved position + normal buffer.
 void BM_DecodeTimeWithNormals(benchmark::State& state) {

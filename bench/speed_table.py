@@ -27,6 +27,7 @@ ROWS = [
     ("BM_EncodeMotion/50", "motion encode, 0.5 % KG"),
     ("BM_DecoderCreate", "open the default file (mpca_decoder_create)"),
     ("BM_DecodeFrame", "decode one frame"),
+    ("BM_DecodeFrameToHalf", "decode one frame, then convert to an engine's half-float vertex buffer"),
     ("BM_DecodeTimeWithNormals/0", "a fractional time (two frames blended)"),
     ("BM_DecodeTimeWithNormals/1", "the same plus area-weighted normals, interleaved"),
     ("BM_DecodeSequence", "decode the whole sequence"),
@@ -42,6 +43,9 @@ RATIOS = [
     ("BM_EncodeMotion/50", "BM_EncodePca/50", "motion encode / single-pass encode"),
     ("BM_DecodeFrame", "BM_RooflineEigenProduct", "decode frame / Eigen product"),
     ("BM_DecodeTimeWithNormals/0", "BM_DecodeFrame", "fractional time / one frame"),
+    ("BM_DecodeFrameToHalf", "BM_DecodeFrame", "decode + half-float conversion / decode"),
+    ("BM_RooflineMemcpy", "BM_DecodeFrameToHalf",
+     "what a decoder-side half variant could save (one frame's memcpy) / decode + conversion"),
 ]
 UNITS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
