@@ -102,7 +102,10 @@ std::vector<AffineMap> FitAlignment(const Animation& a) {
     }
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(l);
     const auto& s = svd.singularValues();
-    const bool well_conditioned = std::isfinite(s(0)) && s(2) > 1e-3 * s(0) && l.determinant() > 0;
+    // 1e-2, not 1e-3: a planar mesh with one vertex leaving the plane once
+    // fitted a map of condition 400, whose inverse (the decoder's) scaled
+    // every quantization error by that much (fuzz regression roundtrip/crash-8a7f…).
+    const bool well_conditioned = std::isfinite(s(0)) && s(2) > 1e-2 * s(0) && l.determinant() > 0;
     if (!well_conditioned || !InvertMap(t, &maps[f])) maps[f] = Translation(ck);
   }
   return maps;
