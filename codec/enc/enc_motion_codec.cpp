@@ -129,7 +129,8 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   }
   d->mean = RemoveMean(d->y, share, noise_step);
   const int wanted = whole_mesh ? -1 : kMaxPartComponents;
-  if (subspace && !own_alignment) {
+  const bool projected = subspace && !own_alignment;  // own maps move the part out of the clip's subspace
+  if (projected) {
     // The part's rows of the projected global frames, less its quantized
     // mean (a constant per row, which projects onto V^T 1).
     const Eigen::Index j = subspace->v.cols();
@@ -145,7 +146,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
     d->pca = ComputeGramPca(d->y, wanted);
   }
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
-  if (!(subspace && !own_alignment)) d->bases = SpatialBases(d->y, d->pca, kmax);
+  if (!projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
   // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.

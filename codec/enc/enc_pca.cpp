@@ -47,14 +47,6 @@ void SolveShiftedTridiagonal(const Eigen::VectorXd& d, const Eigen::VectorXd& e,
   for (Eigen::Index i = m - 3; i >= 0; --i) b(i) = (b(i) - du(i) * b(i + 1) - du2(i) * b(i + 2)) / dd(i);
 }
 
-// The eigenvalues of the symmetric `gram` (descending) and the eigenvectors
-// of the first `vectors` of them. Eigen's solver accumulates every
-// eigenvector (O(side^3) twice over); parts need at most 96 of 400. Here:
-// Householder tridiagonalization, eigenvalues alone from the tridiagonal
-// matrix, inverse iteration for the wanted vectors (three steps from a
-// fixed start, reorthogonalized against the earlier ones, so clustered
-// eigenvalues still give an orthonormal set), and the back-transform of
-// those columns only. Deterministic: no random start.
 // Components with non-negligible energy, of eigenvalues in descending order.
 int RankOf(const Eigen::VectorXd& energy) {
   const double top = energy.size() ? std::max(energy(0), 0.0) : 0.0;
@@ -63,6 +55,14 @@ int RankOf(const Eigen::VectorXd& energy) {
   return rank;
 }
 
+// The eigenvalues of the symmetric `gram` (descending) and the eigenvectors
+// of the first `vectors` of them. Eigen's solver accumulates every
+// eigenvector (O(side^3) twice over); parts need at most 96 of 400. Here:
+// Householder tridiagonalization, eigenvalues alone from the tridiagonal
+// matrix, inverse iteration for the wanted vectors (three steps from a
+// fixed start, reorthogonalized against the earlier ones, so clustered
+// eigenvalues still give an orthonormal set), and the back-transform of
+// those columns only. Deterministic: no random start.
 void TopEigenpairs(const Eigen::MatrixXd& gram, int max_vectors, Eigen::VectorXd* values,
                    Eigen::MatrixXd* eigenvectors) {
   const Eigen::Index side = gram.rows();
