@@ -81,13 +81,15 @@ double Entropy(const std::vector<int32_t>& residuals) {
     }
   };
   // A table pass costs the span of values; sorting costs the count. Sort
-  // when there are few values or they are spread far apart.
+  // only when the values are spread far apart: short arrays of small values,
+  // which the rate search estimates by the thousand on small meshes, are
+  // counted in the table too (sorting them was a third of a fuzz round trip).
   int64_t span = 0;
   if (!residuals.empty()) {
     const auto [min, max] = std::minmax_element(residuals.begin(), residuals.end());
     span = int64_t(std::min(*max, kRange)) - int64_t(std::max(*min, -kRange));
   }
-  if (residuals.size() < 256 || span > 4 * int64_t(residuals.size())) {
+  if (span > 4 * int64_t(residuals.size()) + 64) {
     std::vector<int32_t> sorted = residuals;
     std::sort(sorted.begin(), sorted.end());
     add_sorted(sorted);
