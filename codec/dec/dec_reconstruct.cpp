@@ -122,11 +122,14 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
 // One version 1 or 2 model (a whole file, or a version 3 window).
 void ReconstructModel(const Model& m, uint32_t frame0, uint32_t frame1, float alpha, float* out, size_t stride) {
   const bool blend = !(m.part_count == 1 && m.parts[0].vertices == nullptr);
-  if (blend)
+  if (blend && stride == 3) {
+    std::memset(out, 0, 3 * sizeof(float) * m.vertex_count);
+  } else if (blend) {
     for (uint32_t v = 0; v < m.vertex_count; ++v) {
       float* p = out + uint64_t(v) * stride;
       p[0] = p[1] = p[2] = 0.0f;
     }
+  }
   for (uint32_t p = 0; p < m.part_count; ++p)
     ReconstructPart(m, m.parts[p], frame0, frame1, alpha, blend, 1.0f, out, stride);
 }
