@@ -9,10 +9,11 @@ namespace mpca::format {
 // 7-bit transfer damage (the PNG idea).
 constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
 // Version 1 holds one PCA over all vertices; version 2 adds parts; version 3
-// adds time windows, each a version 1 or 2 stream over a range of frames.
+// adds time windows, each a version 1 or 2 stream over a range of frames;
+// version 4 is version 2 with mesh prediction (predictor 3) of means and bases.
 // Writers use the oldest version a file fits (1.0 for one part and one
 // window), so older decoders still read it.
-inline constexpr uint16_t kVersionMajor = 3;  // the newest this library reads and writes
+inline constexpr uint16_t kVersionMajor = 4;  // the newest this library reads and writes
 inline constexpr uint16_t kVersionMinor = 0;
 inline constexpr uint16_t kOldestMajor = 1;
 inline constexpr size_t kFileHeaderSize = 12;  // magic + major + minor
@@ -59,6 +60,9 @@ inline constexpr uint8_t kTopologyDracoEdgebreaker = 2; // ids in the POSITION a
 inline constexpr uint8_t kPredictNone = 0;
 inline constexpr uint8_t kPredictDelta = 1;  // difference from the previous element of the run
 inline constexpr uint8_t kPredictLinear = 2; // difference from 2 x[i-1] - x[i-2] (smooth series)
+// Version 4, MEAN and BASE arrays only: difference from the rounded mean of
+// the element's earlier mesh neighbours (codec/common/mesh_neighbours.h).
+inline constexpr uint8_t kPredictMesh = 3;
 
 // Integer stream element widths (bytes per zigzag value; 0 = all zero).
 inline constexpr uint8_t kMaxStreamWidth = 4;

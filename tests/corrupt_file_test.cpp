@@ -155,8 +155,10 @@ TEST_P(EachFile, HugeCountsStayWithinTheCallersMemoryLimit) {
       RawFile bomb = file;
       // A count the limits allow (the file's own vertex count), so only the
       // check against the chunk sizes can refuse it before allocating.
-      uint32_t value;
+      uint32_t value, stored;
       std::memcpy(&value, file.chunks[0].payload.data(), 4);
+      std::memcpy(&stored, file.chunks[size_t(part)].payload.data() + offset, 4);
+      if (stored == value) continue;  // a part of every vertex already holds that count: nothing forged
       std::memcpy(bomb.chunks[size_t(part)].payload.data() + offset, &value, 4);
       TrackingAllocator tracking;
       EXPECT_NE(Open(JoinChunks(bomb), &limits, &tracking), MPCA_OK) << "PART offset " << offset;
@@ -298,8 +300,15 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
-                         ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca"),
-                         [](const auto& info) { return std::string(info.param).find("v2") != std::string::npos ? "v2" : "v1"; });
+                         ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca", "flag-v4.0.mpca",
+                                           "waves-parts-v4.0.mpca"),
+                         [](const auto& info) {
+                           const std::string name = info.param;
+                           return name.find("v1") != std::string::npos   ? std::string("v1")
+                                  : name.find("v2") != std::string::npos ? std::string("v2")
+                                  : name.find("parts") != std::string::npos ? std::string("v4_parts")
+                                                                           : std::string("v4_one_part");
+                         });
 
 // Where spec and decoder disagreed (issue 11), the spec's rule, each case
 // built from a released file so that the check itself is what is reached.

@@ -326,8 +326,14 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".mpca") continue;
-    const bool medium = entry.path().filename().string().find("medium") != std::string::npos;
-    const Animation original = medium ? test::MediumCreature() : test::SmallCreature();
+    // creature*: the test creatures; otherwise the file name starts with the
+    // generator family it was written from, at mpca-gen's defaults.
+    const std::string name = entry.path().filename().string();
+    const bool medium = name.find("medium") != std::string::npos;
+    const Animation original = name.rfind("creature", 0) == 0
+                                   ? (medium ? test::MediumCreature() : test::SmallCreature())
+                                   : corpus::GenerateFamily(corpus::FamilyFromName(name.substr(0, name.find('-'))),
+                                                            corpus::FamilyOptions());
     const std::vector<uint8_t> bytes = io::ReadFileBytes(entry.path().string());
     Animation decoded = DecodeAnimation(bytes, entry.path().string());
     ASSERT_EQ(decoded.vertex_count, original.vertex_count);
@@ -347,7 +353,7 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
     EXPECT_EQ(enc::CanonicalTriangles(decoded.triangles), enc::CanonicalTriangles(original.triangles));
     ++checked;
   }
-  EXPECT_GE(checked, 3);
+  EXPECT_GE(checked, 5);
 }
 
 // Reference vectors: each released file decodes to exactly the frames whose
@@ -396,7 +402,7 @@ TEST(Conformance, DecodedFramesMatchTheReferenceVectors) {
   for (const auto& entry : fs::directory_iterator(dir))
     if (entry.path().extension() == ".mpca")
       EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " has no reference vector";
-  EXPECT_GE(checked, 3);
+  EXPECT_GE(checked, 5);
 }
 
 // spec 4.1: `packed` is exactly one zstd frame that declares its content
@@ -467,6 +473,7 @@ TEST(Versions, Version1FilesUseOnlyVersion1Predictors) {
       EncodeOptions o;
       o.method = Method::kPca;
       o.align = align;
+      o.mesh_prediction = false;  // else a 4.0 file wherever mesh prediction is smaller
       files.push_back(Encode(corpus::GenerateFamily(f, {10, 30, 30.0}), o).bytes);
     }
   int arrays = 0;

@@ -238,6 +238,10 @@ TEST_P(MotionCorpus, SmallerThanSinglePassPca) {
   Animation a = io::ReadAnimation(EntryPc2(c.entry), {});
   EncodeOptions o;
   o.target_error = c.target;
+  // The decomposition's gain alone, as the seed paper measures it: mesh
+  // prediction (version 4) helps the single pass's whole-mesh bases more
+  // than small parts' and has its own test (coding_tools_test).
+  o.mesh_prediction = false;
   EncodeResult motion = Encode(a, o);
   // The best single pass, found here by forcing each alignment rather than
   // trusting the encoder's own choice between them.

@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
   app.add_flag("--exact-part-pca", exact_part_pca,
                "motion: solve each part's full PCA instead of one within the clip's dominant time subspace (slower; "
                "for comparison)");
+  bool no_mesh_prediction = false;
+  app.add_flag("--no-mesh-prediction", no_mesh_prediction,
+               "do not predict means and bases from their mesh neighbours (writes a 1.0 or 2.0 file that decoders of "
+               "mpca 0.3 read; default: used where it is smaller, a version 4.0 file)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -116,6 +120,7 @@ int main(int argc, char** argv) {
     options.motion = motion;
     options.smooth_boundaries = !no_smooth;
     options.part_pca_subspace = !exact_part_pca;
+    options.mesh_prediction = !no_mesh_prediction;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

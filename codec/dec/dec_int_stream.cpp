@@ -7,6 +7,7 @@
 #define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
+#include "codec/common/mesh_neighbours.h"
 #include "format/format_shared.h"
 
 namespace mpca::dec {
@@ -32,7 +33,7 @@ struct Layout {
   uint32_t packed_size = 0;
 };
 
-mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_length, Layout* l) {
+mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_length, bool mesh_allowed, Layout* l) {
   uint32_t stored_runs = in.U32();
   uint32_t stored_length = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
@@ -43,7 +44,8 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
   l->width = in.U8();
   l->packed_size = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
-  if (l->predictor > format::kPredictLinear || l->width > format::kMaxStreamWidth || l->width == 3)
+  const uint8_t max_predictor = mesh_allowed ? format::kPredictMesh : format::kPredictLinear;
+  if (l->predictor > max_predictor || l->width > format::kMaxStreamWidth || l->width == 3)
     return MPCA_ERROR_MALFORMED;
   l->packed = in.Take(l->packed_size);
   if (!l->packed && l->packed_size) return MPCA_ERROR_TRUNCATED;
@@ -64,15 +66,15 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
 
 }  // namespace
 
-mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length) {
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length, bool mesh_allowed) {
   Layout layout;
-  return ReadLayout(in, runs, run_length, &layout);
+  return ReadLayout(in, runs, run_length, mesh_allowed, &layout);
 }
 
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out) {
+                                 Memory& memory, float* out, const MeshLists* mesh) {
   Layout l;
-  if (mpca_status s = ReadLayout(in, runs, run_length, &l); s != MPCA_OK) return s;
+  if (mpca_status s = ReadLayout(in, runs, run_length, mesh != nullptr, &l); s != MPCA_OK) return s;
   const uint64_t count = uint64_t(runs) * run_length;
   Scratch steps{memory};
   float* step = memory.Array<float>(runs);
@@ -100,6 +102,28 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   ZSTD_freeDCtx(zstd);
   if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
 
+  if (predictor == format::kPredictMesh) {
+    // A run's decoded integers, which later elements' predictions average.
+    Scratch run_values{memory};
+    int32_t* values = memory.Array<int32_t>(run_length);
+    run_values.p = values;
+    if (!values) return memory.status();
+    for (uint32_t r = 0; r < runs; ++r) {
+      uint32_t previous = 0;
+      for (uint32_t i = 0; i < run_length; ++i) {
+        const uint64_t index = uint64_t(r) * run_length + i;
+        uint32_t z = 0;
+        for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
+        const uint32_t vertex = mesh->vertices ? mesh->vertices[i] : i;
+        const uint32_t value = uint32_t(Unzigzag(z)) + MeshPrediction(values, mesh->offsets, mesh->indices,
+                                                                      mesh->local, vertex, i, previous);
+        values[i] = int32_t(value);
+        previous = value;
+        out[index] = float(int32_t(value)) * step[r];
+      }
+    }
+    return MPCA_OK;
+  }
   for (uint32_t r = 0; r < runs; ++r) {
     // Wrapping arithmetic: a hostile stream cannot overflow.
     uint32_t previous = 0, before = 0;

@@ -9,14 +9,26 @@
 
 namespace mpca::dec {
 
+// An array's elements as mesh vertices, for predictor 3
+// (codec/common/mesh_neighbours.h): the mesh's adjacency, and the part's
+// vertex of each element with its inverse (both null: every vertex in order).
+struct MeshLists {
+  const uint32_t* offsets = nullptr;
+  const uint32_t* indices = nullptr;
+  const uint32_t* vertices = nullptr;  // element -> input vertex
+  const uint32_t* local = nullptr;     // input vertex -> element, or kNotInList
+};
+
 // Reads a quantized array whose shape the header already fixed and writes
 // out[r * run_length + i] = q * step[r] into `out` (runs * run_length floats).
+// Predictor 3 is accepted only with `mesh` (a version 4 MEAN or BASE array).
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out);
+                                 Memory& memory, float* out, const MeshLists* mesh = nullptr);
 
 // The checks of DecodeQuantizedArray that need no memory, on a copy of the
 // reader: callers run it before allocating the array's destination, so
 // counts a header forged without matching payload allocate nothing.
-mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length);
+// `mesh_allowed`: predictor 3 is valid here.
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length, bool mesh_allowed = false);
 
 }  // namespace mpca::dec

@@ -7,6 +7,7 @@
 #include "codec/dec/dec_int_stream.h"
 #include "codec/dec/dec_model.h"
 #include "codec/dec/dec_topology.h"
+#include "codec/common/mesh_neighbours.h"
 #include "codec/common/similarity_map.h"
 #include "format/byte_reader.h"
 #include "format/format_shared.h"
@@ -149,13 +150,45 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   return s;
 }
 
+// Scratch that goes back to the decoder's allocator however a scope ends.
+struct Freed {
+  Memory& memory;
+  void* p = nullptr;
+  ~Freed() { memory.Free(p); }
+};
+
+// Version 4: the mesh's adjacency, which predictor 3 of every part's MEAN
+// and BASE arrays reads (built once from the triangles TOPO decoded), and
+// a vertex -> element map that each part fills and clears in turn. The
+// caller frees the three arrays.
+struct Adjacency {
+  uint32_t* offsets = nullptr;
+  uint32_t* indices = nullptr;
+  uint32_t* local = nullptr;
+};
+
+mpca_status BuildModelAdjacency(const Model& m, Memory& memory, Adjacency* a) {
+  Freed cursor_scratch{memory};
+  uint32_t* cursor = memory.Array<uint32_t>(m.vertex_count);
+  cursor_scratch.p = cursor;
+  a->offsets = memory.Array<uint32_t>(uint64_t(m.vertex_count) + 1);
+  a->indices = memory.Array<uint32_t>(m.triangle_count ? AdjacencySlots(m.triangle_count) : 1);
+  a->local = memory.Array<uint32_t>(m.vertex_count);
+  if (!cursor || !a->offsets || !a->indices || !a->local) return memory.status();
+  BuildAdjacency(m.triangles, m.triangle_count, m.vertex_count, a->offsets, a->indices, cursor);
+  for (uint32_t v = 0; v < m.vertex_count; ++v) a->local[v] = kNotInList;
+  return MPCA_OK;
+}
+
 // One part's mean, bases and coefficients, read from the three chunk readers.
+// With `mesh` (version 4) the mean and bases may use predictor 3.
 mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& bases_in,
-                             format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part) {
+                             format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part,
+                             const MeshLists* mesh) {
   const uint32_t n = part->vertex_count, k = part->component_count;
   const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
-  mpca_status s = CheckQuantizedArray(mean_in, 3, n);
-  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n);
+  mpca_status s = CheckQuantizedArray(mean_in, 3, n, mesh != nullptr);
+  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n, mesh != nullptr);
   if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames);
   if (s != MPCA_OK) return s;
   if (!(part->mean = memory.Array<float>(uint64_t(n) * 3))) return memory.status();
@@ -163,9 +196,9 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   if (!(part->coefficients = memory.Array<float>(uint64_t(frames) * k))) return memory.status();
   float* planar = memory.Array<float>(uint64_t(n) * 3 * (k > 0 ? k : 1));
   if (!planar) return memory.status();
-  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar);
+  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar, mesh);
   if (s == MPCA_OK) PlanarToInterleaved(planar, n, part->mean);
-  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar);
+  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar, mesh);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
       for (uint32_t c = 0; c < 3; ++c)
@@ -230,8 +263,8 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   m->aligned = (flags & format::kHeaderFlagAligned) != 0;
   // Later minor versions may append fields: the rest of the payload is ignored.
   const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
-                                  : m->version_major == 2 ? format::kMethodParts
-                                                          : format::kMethodWindows;
+                                  : m->version_major == 3 ? format::kMethodWindows
+                                                          : format::kMethodParts;  // 2 and 4
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
@@ -258,8 +291,10 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_major = version.major;
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
-  const bool parts = version.major >= 2;
+  const bool parts = version.major >= 2;  // 2 or 4 (3 is opened above)
+  const bool mesh_prediction = version.major == 4;
   const Model* outer = options.outer;
+  if (outer && version.major != 1 && version.major != 2) return MPCA_ERROR_MALFORMED;  // spec 4.10
   // A window's stream uses the outer file's connectivity and metadata.
   if (outer && (chunks.seen[kTopo] || chunks.seen[kMeta])) return MPCA_ERROR_MALFORMED;
   for (int slot : {kHead, kTopo, kMean, kBases, kCoef})
@@ -293,6 +328,18 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
 
   if (parts) {
     if ((s = ParsePartTable(chunks.slot[kParts], memory, m)) != MPCA_OK) return s;
+    // A version 4 file of one part holding every vertex in input order (a
+    // single-pass PCA that takes mesh prediction) reconstructs as a version
+    // 1 file does: into the output, without the blend.
+    Part& only = m->parts[0];
+    bool identity = mesh_prediction && m->part_count == 1 && only.vertex_count == n;
+    for (uint32_t i = 0; identity && i < n; ++i) identity = only.vertices[i] == i;
+    if (identity) {
+      memory.Free(only.vertices);
+      memory.Free(only.weights);
+      only.vertices = nullptr;
+      only.weights = nullptr;
+    }
   } else {
     if (!(m->parts = memory.Array<Part>(1))) return memory.status();
     m->parts[0] = Part();
@@ -303,8 +350,32 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   format::ByteReader mean_in(chunks.slot[kMean].payload, chunks.slot[kMean].length);
   format::ByteReader bases_in(chunks.slot[kBases].payload, chunks.slot[kBases].length);
   format::ByteReader coef_in(chunks.slot[kCoef].payload, chunks.slot[kCoef].length);
-  for (uint32_t p = 0; p < m->part_count; ++p)
-    if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p])) != MPCA_OK) return s;
+  Adjacency adjacency;
+  if (mesh_prediction && (s = BuildModelAdjacency(*m, memory, &adjacency)) != MPCA_OK) {
+    memory.Free(adjacency.offsets);
+    memory.Free(adjacency.indices);
+    memory.Free(adjacency.local);
+    return s;
+  }
+  for (uint32_t p = 0; p < m->part_count; ++p) {
+    if (!mesh_prediction) {
+      if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p], nullptr)) != MPCA_OK)
+        return s;
+      continue;
+    }
+    Part& part = m->parts[p];
+    MeshLists lists{adjacency.offsets, adjacency.indices, part.vertices, part.vertices ? adjacency.local : nullptr};
+    if (part.vertices)
+      for (uint32_t j = 0; j < part.vertex_count; ++j) adjacency.local[part.vertices[j]] = j;
+    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &part, &lists);
+    if (part.vertices)
+      for (uint32_t j = 0; j < part.vertex_count; ++j) adjacency.local[part.vertices[j]] = kNotInList;
+    if (s != MPCA_OK) break;
+  }
+  memory.Free(adjacency.offsets);
+  memory.Free(adjacency.indices);
+  memory.Free(adjacency.local);
+  if (s != MPCA_OK) return s;
   if (mean_in.remaining() || bases_in.remaining() || coef_in.remaining()) return MPCA_ERROR_MALFORMED;
 
   if (parts) {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <zstd.h>
 
+#include "codec/common/mesh_neighbours.h"
 #include "format/format_shared.h"
 
 namespace mpca::enc {
@@ -14,9 +15,25 @@ namespace {
 
 uint32_t Zigzag(int32_t v) { return (uint32_t(v) << 1) ^ uint32_t(v >> 31); }
 
-std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor) {
+std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const MeshElements* mesh = nullptr) {
   if (predictor == format::kPredictNone) return a.values;
   std::vector<int32_t> r(a.values.size());
+  if (predictor == format::kPredictMesh) {
+    const MeshAdjacency& adjacency = *mesh->adjacency;
+    const uint32_t* local = mesh->vertices ? mesh->local.data() : nullptr;
+    for (uint32_t run = 0; run < a.runs; ++run) {
+      const int32_t* values = a.values.data() + size_t(run) * a.run_length;
+      uint32_t previous = 0;
+      for (uint32_t j = 0; j < a.run_length; ++j) {
+        const uint32_t vertex = mesh->vertices ? (*mesh->vertices)[j] : j;
+        const uint32_t prediction = MeshPrediction(values, adjacency.offsets.data(), adjacency.indices.data(), local,
+                                                   vertex, j, previous);
+        r[size_t(run) * a.run_length + j] = int32_t(uint32_t(values[j]) - prediction);
+        previous = uint32_t(values[j]);
+      }
+    }
+    return r;
+  }
   for (uint32_t run = 0; run < a.runs; ++run) {
     uint32_t previous = 0, before = 0;  // wraps as the decoder does
     for (uint32_t i = 0; i < a.run_length; ++i) {
@@ -131,9 +148,34 @@ int32_t QuantizeValue(double value, double step) {
   return int32_t(q);
 }
 
-void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor) {
+MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t vertex_count) {
+  const uint64_t triangle_count = triangles.size() / 3;
+  MeshAdjacency m;
+  m.offsets.resize(size_t(vertex_count) + 1);
+  m.indices.resize(AdjacencySlots(triangle_count));
+  std::vector<uint32_t> cursor(vertex_count);
+  BuildAdjacency(triangles.data(), triangle_count, vertex_count, m.offsets.data(), m.indices.data(), cursor.data());
+  m.indices.resize(m.offsets[vertex_count]);
+  return m;
+}
+
+MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count) {
+  MeshElements e;
+  e.adjacency = &adjacency;
+  e.vertices = vertices;
+  if (vertices) {
+    e.local.assign(vertex_count, kNotInList);
+    for (uint32_t j = 0; j < vertices->size(); ++j) e.local[(*vertices)[j]] = j;
+  }
+  return e;
+}
+
+uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor,
+                            const MeshElements* mesh) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
     throw std::logic_error("quantized array shape mismatch");
+  if (mesh && (mesh->vertices ? mesh->vertices->size() : mesh->adjacency->offsets.size() - 1) != a.run_length)
+    throw std::logic_error("mesh elements do not match the array");
   out.U32(a.runs);
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
@@ -141,24 +183,26 @@ void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int l
   // level and the smaller wins (zstd's matches can reverse a small entropy
   // difference); only the winner is compressed at `level`.
   std::vector<std::pair<double, uint8_t>> ranked;
-  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
-    if (predictor <= max_predictor) ranked.push_back({Entropy(Residuals(a, predictor)), predictor});
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear, format::kPredictMesh})
+    if (predictor <= max_predictor && (predictor != format::kPredictMesh || mesh))
+      ranked.push_back({Entropy(Residuals(a, predictor, mesh)), predictor});
   std::sort(ranked.begin(), ranked.end());
   uint8_t best_predictor = ranked[0].second, best_width = 0;
   size_t best_size = SIZE_MAX;
   for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
     uint8_t width = 0;
-    const size_t size = Pack(Residuals(a, ranked[r].second), &width, std::min(level, 3)).size();
+    const size_t size = Pack(Residuals(a, ranked[r].second, mesh), &width, std::min(level, 3)).size();
     if (size < best_size) {
       best_size = size;
       best_predictor = ranked[r].second;
     }
   }
-  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor), &best_width, level);
+  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor, mesh), &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));
   out.Bytes(best);
+  return best_predictor;
 }
 
 double EstimateBits(const QuantizedArray& a) {

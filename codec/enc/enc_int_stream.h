@@ -18,11 +18,27 @@ struct QuantizedArray {
 // the stream can carry. A zero step quantizes everything to zero.
 int32_t QuantizeValue(double value, double step);
 
-// Appends the array; the predictor that compresses smaller is chosen.
-// Predictors above `max_predictor` are not tried (a version 1.0 stream
-// allows predictors 0 and 1 only).
-void WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
-                         uint8_t max_predictor = format::kPredictLinear);
+// The mesh's adjacency (codec/common/mesh_neighbours.h), built once per
+// encode and shared by every array predicted over it.
+struct MeshAdjacency {
+  std::vector<uint32_t> offsets, indices;
+};
+MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t vertex_count);
+
+// An array's elements as mesh vertices, for predictor 3.
+struct MeshElements {
+  const MeshAdjacency* adjacency = nullptr;
+  const std::vector<uint32_t>* vertices = nullptr;  // element -> input vertex; null: every vertex in order
+  std::vector<uint32_t> local;                      // input vertex -> element or kNotInList; empty with null vertices
+};
+MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count);
+
+// Appends the array; the predictor that compresses smaller is chosen and
+// returned. Predictors above `max_predictor` are not tried (a version 1.0
+// stream allows predictors 0 and 1 only); predictor 3 (mesh) is tried only
+// with `mesh`, the vertices of the array's elements (run length = their count).
+uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
+                            uint8_t max_predictor = format::kPredictLinear, const MeshElements* mesh = nullptr);
 
 // Estimated bits of the array's values under its best predictor: the
 // zero-order entropy of the residuals, a fast stand-in for the zstd size

@@ -483,6 +483,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   contents.alignment = global_frames->alignment;
   contents.multipart = true;
   contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.mesh_prediction = o.mesh_prediction;
+  contents.triangles = &a.triangles;
   contents.parts.resize(seg.part_count);
   for (uint32_t p = 0; p < seg.part_count; ++p) {
     contents.parts[p].vertices = parts[p].membership.vertices;

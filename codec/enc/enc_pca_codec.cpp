@@ -126,6 +126,8 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   // The search compares candidates at a fast zstd level; the error does not
   // depend on it, and only the chosen candidate is compressed at full level.
   contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.mesh_prediction = o.mesh_prediction;
+  contents.triangles = &a.triangles;
   contents.metadata = enc::EncoderMetadata(o.source_name, o.target_error);
   contents.metadata.push_back({"decomposition", "none (single-pass PCA)"});
   contents.metadata.push_back({"alignment", plan.aligned ? "affine" : "none"});

@@ -1,5 +1,6 @@
 #include "codec/enc/enc_stream.h"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -13,11 +14,9 @@ namespace {
 
 // Predictor 2 (linear) is a version 2.0 feature (spec section 9): a 1.0
 // file uses predictors 0 and 1 only, so that 0.1.0-era decoders read it.
-void Append(format::ByteWriter& w, const QuantizedArray& a, const StreamContents& c) {
-  WriteQuantizedArray(w, a, c.zstd_level, c.multipart ? format::kPredictLinear : format::kPredictDelta);
-}
+uint8_t MaxPredictor(const StreamContents& c) { return c.multipart ? format::kPredictLinear : format::kPredictDelta; }
 
-std::vector<uint8_t> PartTable(const StreamContents& c) {
+std::vector<uint8_t> PartTable(const StreamContents& c, int level) {
   format::ByteWriter w;
   w.U32(uint32_t(c.parts.size()));
   QuantizedArray ids, weights;
@@ -37,17 +36,57 @@ std::vector<uint8_t> PartTable(const StreamContents& c) {
     }
   }
   ids.run_length = weights.run_length = uint32_t(ids.values.size());
-  Append(w, ids, c);
-  Append(w, weights, c);
+  WriteQuantizedArray(w, ids, level, format::kPredictLinear);
+  WriteQuantizedArray(w, weights, level, format::kPredictLinear);
   return w.Take();
 }
 
-}  // namespace
-
-std::vector<uint8_t> WriteStream(const StreamContents& c) {
+// The file in the layout `c` asks for, or, with `mesh`, as version 4 (the
+// parts layout, one part of every vertex for a single-part model) with
+// predictor 3 tried on each MEAN and BASE array; *used tells whether any
+// array took it.
+std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
   using namespace format;
+  const StreamContents* source = &given;
+  StreamContents one_part;
+  if (mesh && !given.multipart) {  // a version 4 file always has a part table
+    one_part = given;
+    one_part.multipart = true;
+    PartStream& p = one_part.parts[0];
+    p.vertices.resize(given.vertex_count);
+    for (uint32_t v = 0; v < given.vertex_count; ++v) p.vertices[v] = v;
+    p.weights.assign(given.vertex_count, int32_t(std::lround(1.0f / kWeightStep)));
+    source = &one_part;
+  }
+  const StreamContents& c = *source;
   if (!c.multipart && c.parts.size() != 1) throw std::logic_error("a version 1 stream has one part");
-  ContainerWriter file(c.multipart ? 2 : 1, 0);
+  const int level = c.zstd_level;
+  const uint8_t max_predictor = MaxPredictor(c);
+  ByteWriter mean, bases, coefficients, part_maps;
+  bool any_maps = false, mesh_used = false;
+  MeshAdjacency adjacency;
+  if (mesh) adjacency = AdjacencyOf(*c.triangles, c.vertex_count);
+  for (const PartStream& p : c.parts) {
+    if (mesh) {
+      // One part of every vertex in order: no map needed.
+      const bool all = p.vertices.size() == c.vertex_count && c.parts.size() == 1 && !given.multipart;
+      const MeshElements elements = ElementsOf(adjacency, all ? nullptr : &p.vertices, c.vertex_count);
+      mesh_used |= WriteQuantizedArray(mean, p.mean, level, kPredictMesh, &elements) == kPredictMesh;
+      mesh_used |= WriteQuantizedArray(bases, p.bases, level, kPredictMesh, &elements) == kPredictMesh;
+    } else {
+      WriteQuantizedArray(mean, p.mean, level, max_predictor);
+      WriteQuantizedArray(bases, p.bases, level, max_predictor);
+    }
+    WriteQuantizedArray(coefficients, p.coefficients, level, max_predictor);
+    if (p.own_alignment) {
+      WriteQuantizedArray(part_maps, p.alignment, level, max_predictor);
+      any_maps = true;
+    }
+  }
+  if (used) *used = mesh_used;
+  if (mesh && !mesh_used) return {};  // the caller writes the older version
+
+  ContainerWriter file(mesh ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
   for (const PartStream& p : c.parts) components += p.component_count;
   ByteWriter head;
@@ -63,27 +102,27 @@ std::vector<uint8_t> WriteStream(const StreamContents& c) {
   file.AddChunk(kChunkTopology, true, c.topology);
   if (c.aligned) {
     ByteWriter w;
-    Append(w, c.alignment, c);
+    WriteQuantizedArray(w, c.alignment, level, max_predictor);
     file.AddChunk(kChunkAlignment, true, w.bytes());
   }
-  if (c.multipart) file.AddChunk(kChunkParts, true, PartTable(c));
-  ByteWriter mean, bases, coefficients, part_maps;
-  bool any_maps = false;
-  for (const PartStream& p : c.parts) {
-    Append(mean, p.mean, c);
-    Append(bases, p.bases, c);
-    Append(coefficients, p.coefficients, c);
-    if (p.own_alignment) {
-      Append(part_maps, p.alignment, c);
-      any_maps = true;
-    }
-  }
+  if (c.multipart) file.AddChunk(kChunkParts, true, PartTable(c, level));
   file.AddChunk(kChunkMean, true, mean.bytes());
   file.AddChunk(kChunkBases, true, bases.bytes());
   file.AddChunk(kChunkCoefficients, true, coefficients.bytes());
   if (any_maps) file.AddChunk(kChunkPartAlignment, true, part_maps.bytes());
   if (!c.metadata.empty()) file.AddChunk(kChunkMetadata, false, MetadataPayload(c.metadata));
   return file.Finish();
+}
+
+}  // namespace
+
+std::vector<uint8_t> WriteStream(const StreamContents& c) {
+  if (c.mesh_prediction && c.triangles && !c.triangles->empty()) {
+    bool used = false;
+    std::vector<uint8_t> mesh_file = Write(c, true, &used);
+    if (used) return mesh_file;
+  }
+  return Write(c, false, nullptr);
 }
 
 std::vector<uint8_t> MetadataPayload(const std::vector<std::pair<std::string, std::string>>& entries) {

@@ -1,5 +1,6 @@
 // Serializes an encoded model: version 1.0 for one part covering every
-// vertex (single-pass PCA), version 2.0 for parts.
+// vertex (single-pass PCA), version 2.0 for parts, and version 4.0 (the
+// parts layout) when mesh prediction of a mean or basis array is smaller.
 #pragma once
 #include <string>
 #include <utility>
@@ -34,6 +35,11 @@ struct StreamContents {
   std::vector<PartStream> parts;   // exactly one when !multipart
   std::vector<std::pair<std::string, std::string>> metadata;
   int zstd_level = 16;  // measured smaller than 19 on the corpus, and faster
+  // Version 4: try predictor 3 on every MEAN and BASE array, over these
+  // triangles (the input's: TOPO keeps the triangle set). The file is 4.0
+  // when some array takes it, else exactly the 1.0 or 2.0 file.
+  bool mesh_prediction = false;
+  const std::vector<uint32_t>* triangles = nullptr;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

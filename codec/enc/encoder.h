@@ -46,6 +46,11 @@ struct EncodeOptions {
   // a J x J eigenproblem per part instead of M x M. Off: each part's own
   // full PCA, for measuring what the shortcut costs (bench/results.md).
   bool part_pca_subspace = true;
+  // Mean and basis arrays predicted from their mesh neighbours (predictor
+  // 3, a version 4.0 file) wherever that compresses smaller; off: the 1.0
+  // and 2.0 files of before (bench/results.md, "Coding tools"). Windowed
+  // files do not use it (their windows are 1.0 and 2.0 streams).
+  bool mesh_prediction = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =
