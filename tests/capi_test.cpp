@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/enc/encoder.h"
+#include "io/file_util.h"
 #include "mpca/mpca.h"
 #include "format/format_shared.h"
 #include "tests/chunk_edit.h"
@@ -54,9 +55,18 @@ struct Decoder {
   mpca_info info{};
 };
 
+// A version 4.0 file of parts with mesh-predicted means and bases.
+const std::vector<uint8_t>& MeshPredictedFile() {
+  static const std::vector<uint8_t> bytes =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/waves-parts-v4.0.mpca");
+  return bytes;
+}
+
 class BothFiles : public ::testing::TestWithParam<int> {
  protected:
-  const std::vector<uint8_t>& File() const { return GetParam() ? MotionFile() : PcaFile(); }
+  const std::vector<uint8_t>& File() const {
+    return GetParam() == 2 ? MeshPredictedFile() : GetParam() ? MotionFile() : PcaFile();
+  }
 };
 
 }  // namespace
@@ -178,8 +188,9 @@ TEST_P(BothFiles, NormalsAreUnitAreaWeightedAndInterleave) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Files, BothFiles, ::testing::Values(0, 1),
-                         [](const auto& info) { return info.param ? "motion" : "pca"; });
+INSTANTIATE_TEST_SUITE_P(Files, BothFiles, ::testing::Values(0, 1, 2), [](const auto& info) {
+  return std::string(info.param == 2 ? "mesh_predicted_v4" : info.param ? "motion" : "pca");
+});
 
 TEST(CApi, MotionFileHasSeveralParts) {
   Decoder dec(MotionFile());

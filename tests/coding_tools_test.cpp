@@ -13,10 +13,13 @@
 #include "codec/common/mesh_neighbours.h"
 #include "codec/common/metrics.h"
 #include "codec/dec/dec_int_stream.h"
+#include "codec/dec/dec_model.h"
+#include "codec/enc/enc_stream.h"
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
 #include "corpus/families.h"
+#include "corpus/generator.h"
 #include "format/byte_reader.h"
 #include "format/byte_writer.h"
 #include "format/format_shared.h"
@@ -36,6 +39,23 @@ const std::vector<uint32_t> kTriangles = {0, 1, 2, 1, 3, 2, 2, 3, 4};
 struct Adjacency {
   std::vector<uint32_t> offsets, indices;
 };
+// The earlier-neighbour lists of a part (vertices null: every vertex in order).
+Adjacency Lists(const Adjacency& mesh, const std::vector<uint32_t>* vertices, uint32_t n) {
+  std::vector<uint32_t> local;
+  if (vertices) {
+    local.assign(n, kNotInList);
+    for (uint32_t j = 0; j < vertices->size(); ++j) local[(*vertices)[j]] = j;
+  }
+  const uint32_t count = vertices ? uint32_t(vertices->size()) : n;
+  Adjacency l;
+  l.offsets.resize(count + 1);
+  const uint32_t* ids = vertices ? vertices->data() : nullptr;
+  const uint32_t* map = vertices ? local.data() : nullptr;
+  BuildEarlierNeighbours(mesh.offsets.data(), mesh.indices.data(), ids, map, count, l.offsets.data(), nullptr);
+  l.indices.resize(l.offsets[count]);
+  BuildEarlierNeighbours(mesh.offsets.data(), mesh.indices.data(), ids, map, count, l.offsets.data(), l.indices.data());
+  return l;
+}
 Adjacency Build(const std::vector<uint32_t>& triangles, uint32_t n) {
   Adjacency a;
   a.offsets.resize(n + 1);
@@ -69,6 +89,9 @@ std::vector<uint8_t> MeshArray(const std::vector<int32_t>& residuals, uint8_t pr
 }
 
 TEST(MeshPredictor, DecodesTheResidualsTheSpecDefines) {
+  // Six vertices: the five of kTriangles and vertex 5, joined to 1, 3 and 4.
+  std::vector<uint32_t> triangles = kTriangles;
+  triangles.insert(triangles.end(), {3, 4, 5, 1, 3, 5});
   // Values, and each element's earlier neighbours and prediction by the
   // spec's floor((S + floor(c / 2)) / c), worked out by hand:
   //   0: none           -> 0 (no neighbour, first element)
@@ -76,38 +99,50 @@ TEST(MeshPredictor, DecodesTheResidualsTheSpecDefines) {
   //   2: {0, 1}         -> floor((10 - 8 + 1) / 2) = 1
   //   3: {1, 2}         -> floor((-8 + 3 + 1) / 2) = -2   (the mean -2.5 rounds half up)
   //   4: {2, 3}         -> floor((3 + 100 + 1) / 2) = 52  (51.5 rounds up)
-  const std::vector<int32_t> values = {10, -8, 3, 100, -2000000000};
-  const std::vector<int32_t> residuals = {10, -18, 2, 102, -2000000052};
-  const Adjacency adjacency = Build(kTriangles, 5);
-  EXPECT_EQ(adjacency.indices, (std::vector<uint32_t>{1, 2, 0, 2, 3, 0, 1, 3, 4, 1, 2, 4, 2, 3}));
-  const std::vector<uint8_t> bytes = MeshArray(residuals);
+  //   5: {1, 3, 4}      -> floor((-8 + 100 - 97 + 1) / 3) = floor(-4/3) = -2 (toward minus infinity, not -1)
+  const std::vector<int32_t> values = {10, -8, 3, 100, -97, 7};
+  const std::vector<int32_t> residuals = {10, -18, 2, 102, -149, 9};
+  const Adjacency adjacency = Build(triangles, 6);
+  EXPECT_EQ(adjacency.indices, (std::vector<uint32_t>{1, 2, 0, 2, 3, 5, 0, 1, 3, 4, 1, 2, 4, 5, 2, 3, 5, 1, 3, 4}));
+  const Adjacency all = Lists(adjacency, nullptr, 6);
+  EXPECT_EQ(all.indices, (std::vector<uint32_t>{0, 0, 1, 1, 2, 2, 3, 1, 3, 4}));
   dec::Memory memory(nullptr, uint64_t(1) << 30);
-  dec::MeshLists lists{adjacency.offsets.data(), adjacency.indices.data(), nullptr, nullptr};
-  std::vector<float> out(5);
-  format::ByteReader in(bytes.data(), bytes.size());
-  ASSERT_EQ(dec::DecodeQuantizedArray(in, 1, 5, memory, out.data(), &lists), MPCA_OK);
+  auto decode = [&](const std::vector<int32_t>& stored, const Adjacency& lists, uint32_t n) {
+    const std::vector<uint8_t> bytes = MeshArray(stored);
+    const dec::MeshLists mesh{lists.offsets.data(), lists.indices.data()};
+    std::vector<float> out(n);
+    format::ByteReader in(bytes.data(), bytes.size());
+    EXPECT_EQ(dec::DecodeQuantizedArray(in, 1, n, memory, out.data(), &mesh), MPCA_OK);
+    return out;
+  };
+  std::vector<float> out = decode(residuals, all, 6);
   for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(out[i], float(values[i])) << "element " << i;
+
+  // 32-bit wrapping: INT32_MIN after a prediction of 10 is stored as the
+  // residual INT32_MIN - 10 (mod 2^32) = 2147483638, and comes back.
+  const Adjacency two = Lists(Build({0, 1, 1}, 2), nullptr, 2);  // a degenerate face: 0 and 1 are neighbours
+  out = decode({10, 2147483638}, two, 2);
+  EXPECT_EQ(out[1], float(INT32_MIN));
 
   // The same vertices as a part listed in another order (4, 2, 3, 0): each
   // element's earlier neighbours are those earlier *in the part*, so
   // element 1 (vertex 2) is predicted by element 0 (vertex 4) alone.
   const std::vector<uint32_t> vertices = {4, 2, 3, 0};
-  std::vector<uint32_t> local(5, kNotInList);
-  for (uint32_t j = 0; j < 4; ++j) local[vertices[j]] = j;
   //   0 (v4): none -> 0;  1 (v2): {v4} -> 7;  2 (v3): {v4, v2} -> floor((7 + 1 + 1) / 2) = 4;
   //   3 (v0): {v2} -> 1 (vertex 1, its other neighbour, is not in the part)
   const std::vector<int32_t> part_values = {7, 1, -5, 9};
   const std::vector<int32_t> part_residuals = {7, -6, -9, 8};
-  const std::vector<uint8_t> part_bytes = MeshArray(part_residuals);
-  dec::MeshLists part_lists{adjacency.offsets.data(), adjacency.indices.data(), vertices.data(), local.data()};
-  format::ByteReader part_in(part_bytes.data(), part_bytes.size());
-  ASSERT_EQ(dec::DecodeQuantizedArray(part_in, 1, 4, memory, out.data(), &part_lists), MPCA_OK);
+  out = decode(part_residuals, Lists(adjacency, &vertices, 6), 4);
   for (size_t i = 0; i < part_values.size(); ++i) EXPECT_EQ(out[i], float(part_values[i])) << "part element " << i;
 
   // Predictor 3 where the array is not over vertices (no lists) is MALFORMED.
+  const std::vector<uint8_t> bytes = MeshArray(residuals);
   format::ByteReader again(bytes.data(), bytes.size());
-  EXPECT_EQ(dec::DecodeQuantizedArray(again, 1, 5, memory, out.data(), nullptr), MPCA_ERROR_MALFORMED);
-  EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(bytes.data(), bytes.size()), 1, 5), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(dec::DecodeQuantizedArray(again, 1, 6, memory, out.data(), nullptr), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(bytes.data(), bytes.size()), 1, 6), MPCA_ERROR_MALFORMED);
+  // Predictor 4 does not exist, even where 3 is allowed.
+  const std::vector<uint8_t> four = MeshArray(residuals, 4);
+  EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(four.data(), four.size()), 1, 6, true), MPCA_ERROR_MALFORMED);
 }
 
 TEST(MeshPredictor, AdjacencyIgnoresTriangleOrderAndFirstCorner) {
@@ -231,6 +266,18 @@ TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
   std::memcpy(&runs, payload.data(), 4);
   payload.at(8 + 4 * size_t(runs)) = format::kPredictMesh;
   EXPECT_EQ(open(test::JoinChunks(raw)), MPCA_ERROR_MALFORMED);
+  // PART's ids array (after the part count and 9 bytes per part): not over a part's vertices either.
+  test::RawFile ids = test::SplitChunks(v4);
+  const int part = test::FindChunk(ids, format::kChunkParts);
+  ASSERT_GE(part, 0);
+  auto& table = ids.chunks[size_t(part)].payload;
+  uint32_t parts;
+  std::memcpy(&parts, table.data(), 4);
+  const size_t array = 4 + 9 * size_t(parts);
+  std::memcpy(&runs, table.data() + array, 4);
+  ASSERT_EQ(runs, 1u);
+  table.at(array + 8 + 4) = format::kPredictMesh;
+  EXPECT_EQ(open(test::JoinChunks(ids)), MPCA_ERROR_MALFORMED);
 
   test::RawFile windows = test::SplitChunks(
       io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-medium-windows-v3.0.mpca"));
@@ -239,6 +286,116 @@ TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
   ASSERT_GE(wind, 0);
   windows.chunks[size_t(wind)].payload.at(8) = 4;  // the inner stream's major version
   EXPECT_EQ(open(test::JoinChunks(windows)), MPCA_ERROR_MALFORMED);
+}
+
+// Spec section 6: a decoder spends at most kMaxMeshPredictionWork neighbour
+// visits on predictor 3. The bound is found exactly for a released file
+// (it opens at its own work and is refused one visit under it), and that
+// work is a small multiple of the file's arrays times the mesh's edges, as
+// the spec's count says (lists built once per part, read once per run).
+TEST(MeshPredictor, PredictionWorkIsBounded) {
+  const std::vector<uint8_t> bytes =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/waves-parts-v4.0.mpca");
+  auto open = [&](uint64_t limit) {
+    dec::OpenOptions options;
+    options.max_mesh_prediction_work = limit;
+    dec::Memory memory(nullptr, uint64_t(1) << 30);
+    dec::Model model;
+    const mpca_status s = dec::OpenModel(bytes.data(), bytes.size(), options, memory, &model);
+    dec::FreeModel(memory, &model);
+    return s;
+  };
+  ASSERT_EQ(open(kMaxMeshPredictionWork), MPCA_OK);
+  uint64_t lo = 0, hi = kMaxMeshPredictionWork;  // open(hi) is OK, open(lo) is refused
+  ASSERT_EQ(open(lo), MPCA_ERROR_LIMIT_EXCEEDED);
+  while (hi - lo > 1) {
+    const uint64_t mid = lo + (hi - lo) / 2;
+    (open(mid) == MPCA_OK ? hi : lo) = mid;
+  }
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  mpca_info info;
+  mpca_decoder_info(d, &info);
+  // Upper bound of the spec's count: every membership's degree (at most the
+  // mesh's 6T over all parts when parts barely overlap) plus, per part,
+  // 3 (k_p + 1) runs over at most 3T earlier-neighbour entries.
+  uint64_t memberships = 0, runs = 0;
+  for (uint32_t p = 0; p < info.part_count; ++p) {
+    mpca_part_info part;
+    mpca_decoder_part(d, p, &part);
+    memberships += part.vertex_count;
+    runs += 3 * (uint64_t(part.component_count) + 1);
+  }
+  mpca_decoder_destroy(d);
+  const uint64_t t = info.triangle_count;
+  EXPECT_GT(hi, runs);  // every run visits something
+  EXPECT_LE(hi, 2 * 6 * t * memberships / info.vertex_count + runs * 3 * t);
+  std::printf("[ work     ] %llu neighbour visits for %u parts, %llu runs, %llu triangles\n",
+              static_cast<unsigned long long>(hi), info.part_count, static_cast<unsigned long long>(runs),
+              static_cast<unsigned long long>(t));
+}
+
+// A 4.0 file of one part whose ids are not in input order: each element
+// goes back to its own vertex (only a part of every vertex *in order*
+// takes the decoder's single-part path). The mean is built so that mesh
+// prediction leaves sparse residuals: the encoder must choose it.
+TEST(MeshPredictor, OnePartInAnotherOrderDecodesToItsVertices) {
+  const uint32_t side = 8, n = side * side;
+  const std::vector<uint32_t> triangles = corpus::GridTriangles(side);
+  std::vector<uint32_t> order(n);
+  for (uint32_t j = 0; j < n; ++j) order[j] = (j * 37 + 11) % n;  // 37 is prime to 64: a permutation
+  std::vector<uint32_t> adjacency_offsets(n + 1), adjacency(AdjacencySlots(triangles.size() / 3)), cursor(n);
+  BuildAdjacency(triangles.data(), triangles.size() / 3, n, adjacency_offsets.data(), adjacency.data(), cursor.data());
+  std::vector<uint32_t> local(n);
+  for (uint32_t j = 0; j < n; ++j) local[order[j]] = j;
+  std::vector<uint32_t> list_offsets(n + 1);
+  BuildEarlierNeighbours(adjacency_offsets.data(), adjacency.data(), order.data(), local.data(), n, list_offsets.data(),
+                         nullptr);
+  std::vector<uint32_t> lists(list_offsets[n]);
+  BuildEarlierNeighbours(adjacency_offsets.data(), adjacency.data(), order.data(), local.data(), n, list_offsets.data(),
+                         lists.data());
+  enc::StreamContents c;
+  c.vertex_count = n;
+  c.frame_count = 2;
+  c.triangle_count = uint32_t(triangles.size() / 3);
+  c.topology = enc::EncodeTopology(triangles, n).payload;
+  c.multipart = true;
+  c.mesh_prediction = true;
+  c.triangles = &triangles;
+  c.parts.resize(1);
+  enc::PartStream& p = c.parts[0];
+  p.vertices = order;
+  p.weights.assign(n, 255);
+  p.mean.runs = 3;
+  p.mean.run_length = n;
+  p.mean.steps.assign(3, 0.5f);
+  for (uint32_t r = 0; r < 3; ++r) {
+    int32_t* values = nullptr;
+    p.mean.values.resize(size_t(3) * n);
+    values = p.mean.values.data() + size_t(r) * n;
+    uint32_t previous = 0;
+    for (uint32_t j = 0; j < n; ++j) {
+      const int32_t spike = (j * 7 + r) % 9 == 0 ? int32_t(40 + j) : 0;  // sparse residuals
+      values[j] = int32_t(MeshPrediction(values, lists.data() + list_offsets[j], list_offsets[j + 1] - list_offsets[j],
+                                         previous) + uint32_t(spike));
+      previous = uint32_t(values[j]);
+    }
+  }
+  p.bases.runs = 0;
+  p.bases.run_length = n;
+  p.coefficients.runs = 0;
+  p.coefficients.run_length = 2;
+  const std::vector<uint8_t> bytes = enc::WriteStream(c);
+  ASSERT_EQ(Major(bytes), 4);
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(bytes.data(), bytes.size(), nullptr, nullptr, &d), MPCA_OK);
+  std::vector<float> frame(3 * size_t(n));
+  ASSERT_EQ(mpca_decoder_decode_frame(d, 1, frame.data(), 12, frame.size() * 4), MPCA_OK);
+  mpca_decoder_destroy(d);
+  for (uint32_t j = 0; j < n; ++j)
+    for (uint32_t r = 0; r < 3; ++r)
+      ASSERT_EQ(frame[3 * size_t(order[j]) + r], float(p.mean.values[size_t(r) * n + j]) * 0.5f)
+          << "element " << j << " (vertex " << order[j] << ")";
 }
 
 TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {

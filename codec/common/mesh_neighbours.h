@@ -5,9 +5,9 @@
 //
 // Shared by the encoder and the decoder so that both predict alike. Nothing
 // here allocates (the decoder draws every byte from its caller's allocator):
-// callers size the arrays. The mesh's adjacency is built once; each vertex
-// list (a part) only maps input vertices to its elements, so a file of many
-// parts costs the sum of its parts' neighbourhoods, never parts x mesh.
+// callers size the arrays. The mesh's adjacency is built once; each part
+// then builds its elements' lists of earlier neighbours once, which every
+// run of its arrays reads; the work is bounded by kMaxMeshPredictionWork.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -51,25 +51,60 @@ inline void BuildAdjacency(const uint32_t* triangles, uint64_t triangle_count, u
   offsets[vertex_count] = written;
 }
 
-// The prediction of element j (input vertex `vertex`) of a run whose
-// elements 0 .. j-1 hold `values`: with S the sum of its earlier
-// neighbours' values and c their count, floor((S + floor(c / 2)) / c), the
-// mean rounded half up (equal to floor((2 S + c) / (2 c)); exact in 64 bits,
-// as |S| <= 2^31 c and c < 2^32), taken modulo 2^32. With no earlier
-// neighbour, `previous` (the value of element j - 1, 0 for the first).
-// `local[u]` is the element of input vertex u, or kNotInList; null: the
-// list is every vertex in input order.
-inline uint32_t MeshPrediction(const int32_t* values, const uint32_t* offsets, const uint32_t* indices,
-                               const uint32_t* local, uint32_t vertex, uint32_t j, uint32_t previous) {
-  int64_t sum = 0, c = 0;
-  for (uint32_t at = offsets[vertex]; at < offsets[vertex + 1]; ++at) {
-    const uint32_t element = local ? local[indices[at]] : indices[at];
-    if (element < j) sum += values[element], ++c;  // kNotInList is never < j
+// The work a decoder may spend on predictor 3 in one file, in neighbour
+// visits (spec section 6): building each part's lists visits every edge of
+// each of its vertices, and each predictor-3 run visits the part's lists
+// once. Real files stay orders of magnitude below (a million-vertex mesh
+// with 200 bases is about 2^31); the bound keeps a forged part table (a hub
+// vertex in every part) from costing hours. Encoders write no file over it.
+inline constexpr uint64_t kMaxMeshPredictionWork = uint64_t(1) << 32;
+
+// Visits to build the lists of a part: the degrees of its vertices
+// (`vertices` null: every vertex of the mesh, in order).
+inline uint64_t PartListWork(const uint32_t* offsets, const uint32_t* vertices, uint32_t count) {
+  uint64_t work = 0;
+  for (uint32_t j = 0; j < count; ++j) {
+    const uint32_t v = vertices ? vertices[j] : j;
+    work += offsets[v + 1] - offsets[v];
   }
+  return work;
+}
+
+// Element j's earlier neighbours, as element indices: into list_offsets
+// (count + 1 entries) and, when list_indices is non-null, list_indices
+// (list_offsets[count] entries; call once without to size it). `local[u]`
+// is the element of input vertex u or kNotInList; `vertices` and `local`
+// both null: every vertex in input order.
+inline void BuildEarlierNeighbours(const uint32_t* offsets, const uint32_t* indices, const uint32_t* vertices,
+                                   const uint32_t* local, uint32_t count, uint32_t* list_offsets,
+                                   uint32_t* list_indices) {
+  uint32_t written = 0;
+  for (uint32_t j = 0; j < count; ++j) {
+    list_offsets[j] = written;
+    const uint32_t v = vertices ? vertices[j] : j;
+    for (uint32_t at = offsets[v]; at < offsets[v + 1]; ++at) {
+      const uint32_t element = local ? local[indices[at]] : indices[at];
+      if (element >= j) continue;  // later, itself, or not in the list (kNotInList)
+      if (list_indices) list_indices[written] = element;
+      ++written;
+    }
+  }
+  list_offsets[count] = written;
+}
+
+// The prediction of an element from the values of its c earlier
+// neighbours (`neighbours`, element indices into `values`, the run's
+// integers): with S their sum, floor((S + floor(c / 2)) / c), the mean
+// rounded half up (equal to floor((2 S + c) / (2 c)); exact in 64 bits, as
+// |S| <= 2^31 c and c < 2^32), taken modulo 2^32. With none, `previous`
+// (the value of the element before, 0 for the first).
+inline uint32_t MeshPrediction(const int32_t* values, const uint32_t* neighbours, uint32_t c, uint32_t previous) {
   if (c == 0) return previous;
-  const int64_t num = sum + c / 2;
-  int64_t q = num / c;
-  if (num % c != 0 && num < 0) --q;  // toward minus infinity
+  int64_t sum = 0;
+  for (uint32_t i = 0; i < c; ++i) sum += values[neighbours[i]];
+  const int64_t num = sum + int64_t(c / 2), den = int64_t(c);
+  int64_t q = num / den;
+  if (num % den != 0 && num < 0) --q;  // toward minus infinity
   return uint32_t(uint64_t(q));
 }
 

@@ -114,9 +114,9 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
         const uint64_t index = uint64_t(r) * run_length + i;
         uint32_t z = 0;
         for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
-        const uint32_t vertex = mesh->vertices ? mesh->vertices[i] : i;
-        const uint32_t value = uint32_t(Unzigzag(z)) + MeshPrediction(values, mesh->offsets, mesh->indices,
-                                                                      mesh->local, vertex, i, previous);
+        const uint32_t first = mesh->offsets[i];
+        const uint32_t value = uint32_t(Unzigzag(z)) +
+                               MeshPrediction(values, mesh->indices + first, mesh->offsets[i + 1] - first, previous);
         values[i] = int32_t(value);
         previous = value;
         out[index] = float(int32_t(value)) * step[r];

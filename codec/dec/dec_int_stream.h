@@ -9,14 +9,12 @@
 
 namespace mpca::dec {
 
-// An array's elements as mesh vertices, for predictor 3
-// (codec/common/mesh_neighbours.h): the mesh's adjacency, and the part's
-// vertex of each element with its inverse (both null: every vertex in order).
+// Each element's earlier neighbours (element indices) of an array over a
+// part's vertices, for predictor 3 (codec/common/mesh_neighbours.h):
+// element j's are indices[offsets[j] .. offsets[j + 1]).
 struct MeshLists {
   const uint32_t* offsets = nullptr;
   const uint32_t* indices = nullptr;
-  const uint32_t* vertices = nullptr;  // element -> input vertex
-  const uint32_t* local = nullptr;     // input vertex -> element, or kNotInList
 };
 
 // Reads a quantized array whose shape the header already fixed and writes

@@ -73,6 +73,9 @@ struct OpenOptions {
   uint32_t max_vertices = 1u << 24;
   uint32_t max_frames = 1u << 24;
   uint32_t max_triangles = 1u << 25;
+  // Version 4: neighbour visits predictor 3 may take (spec section 6; the
+  // format's bound, lowered only by tests).
+  uint64_t max_mesh_prediction_work = uint64_t(1) << 32;
   bool verify_crc = true;  // false only in tests that exercise the payload parsers
   bool streaming = false;  // version 3: a prefix ending after whole chunks opens; AppendChunks adds the rest
   // Set when opening a version 3 window's stream: the outer file's model,

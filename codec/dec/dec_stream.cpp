@@ -1,5 +1,6 @@
 // Opening a stream: walk the chunks, check the header against the limits,
 // then decode each table with sizes fixed by the header and the part table.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <initializer_list>
@@ -219,6 +220,45 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   return s;
 }
 
+// Version 4: one part's tables, its MEAN and BASE arrays predicted over
+// the part's lists of earlier neighbours, built here once for all its runs
+// and freed after. The work (the visits to build the lists, then one visit
+// of the lists per run of MEAN and BASE) is added to *work and refused
+// before it is spent when the file's total would pass the bound.
+mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteReader& bases_in,
+                                    format::ByteReader& coef_in, uint32_t frames, const Adjacency& adjacency,
+                                    uint64_t max_work, Memory& memory, Part* part, uint64_t* work) {
+  const uint32_t n = part->vertex_count;
+  *work += PartListWork(adjacency.offsets, part->vertices, n);
+  if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
+  if (part->vertices)
+    for (uint32_t j = 0; j < n; ++j) adjacency.local[part->vertices[j]] = j;
+  const uint32_t* local = part->vertices ? adjacency.local : nullptr;
+  Freed offsets_scratch{memory}, indices_scratch{memory};
+  uint32_t* offsets = memory.Array<uint32_t>(uint64_t(n) + 1);
+  offsets_scratch.p = offsets;
+  mpca_status s = offsets ? MPCA_OK : memory.status();
+  if (s == MPCA_OK) {
+    BuildEarlierNeighbours(adjacency.offsets, adjacency.indices, part->vertices, local, n, offsets, nullptr);
+    *work += (3 + 3 * uint64_t(part->component_count)) * offsets[n];
+    if (*work > max_work) s = MPCA_ERROR_LIMIT_EXCEEDED;
+  }
+  uint32_t* indices = nullptr;
+  if (s == MPCA_OK) {
+    indices = memory.Array<uint32_t>(offsets[n] > 0 ? offsets[n] : 1);
+    indices_scratch.p = indices;
+    if (!indices) s = memory.status();
+  }
+  if (s == MPCA_OK) {
+    BuildEarlierNeighbours(adjacency.offsets, adjacency.indices, part->vertices, local, n, offsets, indices);
+    const MeshLists lists{offsets, indices};
+    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists);
+  }
+  if (part->vertices)
+    for (uint32_t j = 0; j < n; ++j) adjacency.local[part->vertices[j]] = kNotInList;
+  return s;
+}
+
 // Alignment maps for `frames` frames, stored per entry over time: twelve
 // affine entries, or seven similarity parameters expanded to matrices.
 mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, Memory& memory, float** out) {
@@ -351,6 +391,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   format::ByteReader bases_in(chunks.slot[kBases].payload, chunks.slot[kBases].length);
   format::ByteReader coef_in(chunks.slot[kCoef].payload, chunks.slot[kCoef].length);
   Adjacency adjacency;
+  uint64_t work = 0;  // neighbour visits, bounded by kMaxMeshPredictionWork (spec 6)
   if (mesh_prediction && (s = BuildModelAdjacency(*m, memory, &adjacency)) != MPCA_OK) {
     memory.Free(adjacency.offsets);
     memory.Free(adjacency.indices);
@@ -364,12 +405,8 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
       continue;
     }
     Part& part = m->parts[p];
-    MeshLists lists{adjacency.offsets, adjacency.indices, part.vertices, part.vertices ? adjacency.local : nullptr};
-    if (part.vertices)
-      for (uint32_t j = 0; j < part.vertex_count; ++j) adjacency.local[part.vertices[j]] = j;
-    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &part, &lists);
-    if (part.vertices)
-      for (uint32_t j = 0; j < part.vertex_count; ++j) adjacency.local[part.vertices[j]] = kNotInList;
+    const uint64_t max_work = std::min(options.max_mesh_prediction_work, kMaxMeshPredictionWork);
+    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, memory, &part, &work);
     if (s != MPCA_OK) break;
   }
   memory.Free(adjacency.offsets);

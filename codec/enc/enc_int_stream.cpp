@@ -19,15 +19,13 @@ std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const
   if (predictor == format::kPredictNone) return a.values;
   std::vector<int32_t> r(a.values.size());
   if (predictor == format::kPredictMesh) {
-    const MeshAdjacency& adjacency = *mesh->adjacency;
-    const uint32_t* local = mesh->vertices ? mesh->local.data() : nullptr;
     for (uint32_t run = 0; run < a.runs; ++run) {
       const int32_t* values = a.values.data() + size_t(run) * a.run_length;
       uint32_t previous = 0;
       for (uint32_t j = 0; j < a.run_length; ++j) {
-        const uint32_t vertex = mesh->vertices ? (*mesh->vertices)[j] : j;
-        const uint32_t prediction = MeshPrediction(values, adjacency.offsets.data(), adjacency.indices.data(), local,
-                                                   vertex, j, previous);
+        const uint32_t first = mesh->offsets[j];
+        const uint32_t prediction =
+            MeshPrediction(values, mesh->indices.data() + first, mesh->offsets[j + 1] - first, previous);
         r[size_t(run) * a.run_length + j] = int32_t(uint32_t(values[j]) - prediction);
         previous = uint32_t(values[j]);
       }
@@ -160,21 +158,29 @@ MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t verte
 }
 
 MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count) {
-  MeshElements e;
-  e.adjacency = &adjacency;
-  e.vertices = vertices;
+  const uint32_t count = vertices ? uint32_t(vertices->size()) : vertex_count;
+  std::vector<uint32_t> local;
   if (vertices) {
-    e.local.assign(vertex_count, kNotInList);
-    for (uint32_t j = 0; j < vertices->size(); ++j) e.local[(*vertices)[j]] = j;
+    local.assign(vertex_count, kNotInList);
+    for (uint32_t j = 0; j < count; ++j) local[(*vertices)[j]] = j;
   }
+  const uint32_t* ids = vertices ? vertices->data() : nullptr;
+  const uint32_t* map = vertices ? local.data() : nullptr;
+  MeshElements e;
+  e.work = PartListWork(adjacency.offsets.data(), ids, count);
+  e.offsets.resize(size_t(count) + 1);
+  BuildEarlierNeighbours(adjacency.offsets.data(), adjacency.indices.data(), ids, map, count, e.offsets.data(), nullptr);
+  e.indices.resize(e.offsets[count]);
+  BuildEarlierNeighbours(adjacency.offsets.data(), adjacency.indices.data(), ids, map, count, e.offsets.data(),
+                         e.indices.data());
   return e;
 }
 
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor,
-                            const MeshElements* mesh) {
+                            const MeshElements* mesh, size_t* saved) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
     throw std::logic_error("quantized array shape mismatch");
-  if (mesh && (mesh->vertices ? mesh->vertices->size() : mesh->adjacency->offsets.size() - 1) != a.run_length)
+  if (mesh && mesh->offsets.size() != size_t(a.run_length) + 1)
     throw std::logic_error("mesh elements do not match the array");
   out.U32(a.runs);
   out.U32(a.run_length);
@@ -188,15 +194,19 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
       ranked.push_back({Entropy(Residuals(a, predictor, mesh)), predictor});
   std::sort(ranked.begin(), ranked.end());
   uint8_t best_predictor = ranked[0].second, best_width = 0;
-  size_t best_size = SIZE_MAX;
+  size_t best_size = SIZE_MAX, other_size = SIZE_MAX;
   for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
     uint8_t width = 0;
     const size_t size = Pack(Residuals(a, ranked[r].second, mesh), &width, std::min(level, 3)).size();
     if (size < best_size) {
+      other_size = best_size;
       best_size = size;
       best_predictor = ranked[r].second;
+    } else {
+      other_size = std::min(other_size, size);
     }
   }
+  if (saved) *saved = other_size == SIZE_MAX ? 0 : other_size - best_size;
   std::vector<uint8_t> best = Pack(Residuals(a, best_predictor, mesh), &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);

@@ -25,20 +25,27 @@ struct MeshAdjacency {
 };
 MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t vertex_count);
 
-// An array's elements as mesh vertices, for predictor 3.
+// Each element's earlier neighbours (element indices) of an array over a
+// part's vertices, for predictor 3: element j's are
+// indices[offsets[j] .. offsets[j + 1]). `work` counts the neighbour visits
+// building them took (spec section 6 bounds the file's total).
 struct MeshElements {
-  const MeshAdjacency* adjacency = nullptr;
-  const std::vector<uint32_t>* vertices = nullptr;  // element -> input vertex; null: every vertex in order
-  std::vector<uint32_t> local;                      // input vertex -> element or kNotInList; empty with null vertices
+  std::vector<uint32_t> offsets, indices;
+  uint64_t work = 0;
 };
+// `vertices`: the part's input vertex ids in array order; null: every
+// vertex in input order.
 MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count);
 
 // Appends the array; the predictor that compresses smaller is chosen and
 // returned. Predictors above `max_predictor` are not tried (a version 1.0
 // stream allows predictors 0 and 1 only); predictor 3 (mesh) is tried only
 // with `mesh`, the vertices of the array's elements (run length = their count).
+// `saved`, when given: the bytes the chosen predictor saved over the
+// runner-up in the trial compression (0 when only one was tried).
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
-                            uint8_t max_predictor = format::kPredictLinear, const MeshElements* mesh = nullptr);
+                            uint8_t max_predictor = format::kPredictLinear, const MeshElements* mesh = nullptr,
+                            size_t* saved = nullptr);
 
 // Estimated bits of the array's values under its best predictor: the
 // zero-order entropy of the residuals, a fast stand-in for the zstd size

@@ -6,6 +6,7 @@
 
 #include "codec/common/version.h"
 
+#include "codec/common/mesh_neighbours.h"
 #include "format/container_writer.h"
 #include "format/format_shared.h"
 
@@ -64,15 +65,34 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
   const uint8_t max_predictor = MaxPredictor(c);
   ByteWriter mean, bases, coefficients, part_maps;
   bool any_maps = false, mesh_used = false;
-  MeshAdjacency adjacency;
-  if (mesh) adjacency = AdjacencyOf(*c.triangles, c.vertex_count);
-  for (const PartStream& p : c.parts) {
+  std::vector<MeshElements> elements;
+  if (mesh) {
+    // Each part's lists of earlier neighbours, and the work a decoder will
+    // spend on them; a file over the bound is written without predictor 3.
+    const MeshAdjacency adjacency = AdjacencyOf(*c.triangles, c.vertex_count);
+    const bool all = !given.multipart;  // one part of every vertex in input order
+    uint64_t work = 0;
+    for (const PartStream& p : c.parts) {
+      elements.push_back(ElementsOf(adjacency, all ? nullptr : &p.vertices, c.vertex_count));
+      work += elements.back().work + (3 + 3 * uint64_t(p.component_count)) * elements.back().indices.size();
+    }
+    if (work > kMaxMeshPredictionWork) {
+      if (used) *used = false;
+      return {};
+    }
+  }
+  size_t saved = 0;  // by predictor 3, over the runner-up, in the trial compression
+  for (size_t i = 0; i < c.parts.size(); ++i) {
+    const PartStream& p = c.parts[i];
     if (mesh) {
-      // One part of every vertex in order: no map needed.
-      const bool all = p.vertices.size() == c.vertex_count && c.parts.size() == 1 && !given.multipart;
-      const MeshElements elements = ElementsOf(adjacency, all ? nullptr : &p.vertices, c.vertex_count);
-      mesh_used |= WriteQuantizedArray(mean, p.mean, level, kPredictMesh, &elements) == kPredictMesh;
-      mesh_used |= WriteQuantizedArray(bases, p.bases, level, kPredictMesh, &elements) == kPredictMesh;
+      for (const QuantizedArray* a : {&p.mean, &p.bases}) {
+        size_t by = 0;
+        if (WriteQuantizedArray(a == &p.mean ? mean : bases, *a, level, kPredictMesh, &elements[i], &by) ==
+            kPredictMesh) {
+          mesh_used = true;
+          saved += by;
+        }
+      }
     } else {
       WriteQuantizedArray(mean, p.mean, level, max_predictor);
       WriteQuantizedArray(bases, p.bases, level, max_predictor);
@@ -83,6 +103,11 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
       any_maps = true;
     }
   }
+  std::vector<uint8_t> part_table;
+  if (c.multipart) part_table = PartTable(c, level);
+  // A single-part model pays for the part table 4.0 needs: predictor 3
+  // must save more than that.
+  if (mesh && !given.multipart && saved <= part_table.size()) mesh_used = false;
   if (used) *used = mesh_used;
   if (mesh && !mesh_used) return {};  // the caller writes the older version
 
@@ -105,7 +130,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
     WriteQuantizedArray(w, c.alignment, level, max_predictor);
     file.AddChunk(kChunkAlignment, true, w.bytes());
   }
-  if (c.multipart) file.AddChunk(kChunkParts, true, PartTable(c, level));
+  if (c.multipart) file.AddChunk(kChunkParts, true, part_table);
   file.AddChunk(kChunkMean, true, mean.bytes());
   file.AddChunk(kChunkBases, true, bases.bytes());
   file.AddChunk(kChunkCoefficients, true, coefficients.bytes());
