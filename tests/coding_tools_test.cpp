@@ -257,27 +257,23 @@ TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
   std::vector<uint8_t> relabelled = v4;
   relabelled[8] = 2;
   EXPECT_EQ(open(relabelled), MPCA_ERROR_MALFORMED);
-  // COEF's first array, its predictor byte set to 3.
-  test::RawFile raw = test::SplitChunks(v4);
-  const int coef = test::FindChunk(raw, format::kChunkCoefficients);
-  ASSERT_GE(coef, 0);
-  auto& payload = raw.chunks[size_t(coef)].payload;
-  uint32_t runs;
-  std::memcpy(&runs, payload.data(), 4);
-  payload.at(8 + 4 * size_t(runs)) = format::kPredictMesh;
-  EXPECT_EQ(open(test::JoinChunks(raw)), MPCA_ERROR_MALFORMED);
-  // PART's ids array (after the part count and 9 bytes per part): not over a part's vertices either.
-  test::RawFile ids = test::SplitChunks(v4);
-  const int part = test::FindChunk(ids, format::kChunkParts);
-  ASSERT_GE(part, 0);
-  auto& table = ids.chunks[size_t(part)].payload;
-  uint32_t parts;
-  std::memcpy(&parts, table.data(), 4);
-  const size_t array = 4 + 9 * size_t(parts);
-  std::memcpy(&runs, table.data() + array, 4);
-  ASSERT_EQ(runs, 1u);
-  table.at(array + 8 + 4) = format::kPredictMesh;
-  EXPECT_EQ(open(test::JoinChunks(ids)), MPCA_ERROR_MALFORMED);
+  // The predictor byte of the first array of a chunk (after `skip` bytes)
+  // set to 3: COEF's, and PART's ids (after the part count and 9 bytes per
+  // part), neither over a part's vertices.
+  auto forged = [&](uint32_t type, bool part_table) {
+    test::RawFile raw = test::SplitChunks(v4);
+    const int chunk = test::FindChunk(raw, type);
+    EXPECT_GE(chunk, 0);
+    auto& payload = raw.chunks[size_t(chunk)].payload;
+    uint32_t parts = 0, runs = 0;
+    if (part_table) std::memcpy(&parts, payload.data(), 4);
+    const size_t array = part_table ? 4 + 9 * size_t(parts) : 0;
+    std::memcpy(&runs, payload.data() + array, 4);
+    payload.at(array + 8 + 4 * size_t(runs)) = format::kPredictMesh;
+    return test::JoinChunks(raw);
+  };
+  EXPECT_EQ(open(forged(format::kChunkCoefficients, false)), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(open(forged(format::kChunkParts, true)), MPCA_ERROR_MALFORMED);
 
   test::RawFile windows = test::SplitChunks(
       io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/creature-medium-windows-v3.0.mpca"));
@@ -344,16 +340,9 @@ TEST(MeshPredictor, OnePartInAnotherOrderDecodesToItsVertices) {
   const std::vector<uint32_t> triangles = corpus::GridTriangles(side);
   std::vector<uint32_t> order(n);
   for (uint32_t j = 0; j < n; ++j) order[j] = (j * 37 + 11) % n;  // 37 is prime to 64: a permutation
-  std::vector<uint32_t> adjacency_offsets(n + 1), adjacency(AdjacencySlots(triangles.size() / 3)), cursor(n);
-  BuildAdjacency(triangles.data(), triangles.size() / 3, n, adjacency_offsets.data(), adjacency.data(), cursor.data());
-  std::vector<uint32_t> local(n);
-  for (uint32_t j = 0; j < n; ++j) local[order[j]] = j;
-  std::vector<uint32_t> list_offsets(n + 1);
-  BuildEarlierNeighbours(adjacency_offsets.data(), adjacency.data(), order.data(), local.data(), n, list_offsets.data(),
-                         nullptr);
-  std::vector<uint32_t> lists(list_offsets[n]);
-  BuildEarlierNeighbours(adjacency_offsets.data(), adjacency.data(), order.data(), local.data(), n, list_offsets.data(),
-                         lists.data());
+  const Adjacency lists_of = Lists(Build(triangles, n), &order, n);
+  const std::vector<uint32_t>& list_offsets = lists_of.offsets;
+  const std::vector<uint32_t>& lists = lists_of.indices;
   enc::StreamContents c;
   c.vertex_count = n;
   c.frame_count = 2;
