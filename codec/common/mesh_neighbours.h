@@ -102,9 +102,22 @@ inline uint32_t MeshPrediction(const int32_t* values, const uint32_t* neighbours
   if (c == 0) return previous;
   int64_t sum = 0;
   for (uint32_t i = 0; i < c; ++i) sum += values[neighbours[i]];
-  const int64_t num = sum + int64_t(c / 2), den = int64_t(c);
-  int64_t q = num / den;
-  if (num % den != 0 && num < 0) --q;  // toward minus infinity
+  const int64_t num = sum + int64_t(c / 2);
+  // Floor division (toward minus infinity). Nearly every vertex has one to
+  // six earlier neighbours: dividing by those as constants lets the
+  // compiler multiply instead (a 64-bit division per value was a third of
+  // opening a file). Same results.
+  auto floor_div = [](int64_t n, int64_t d) { return n / d - (n % d != 0 && n < 0 ? 1 : 0); };
+  int64_t q;
+  switch (c) {
+    case 1: q = num; break;
+    case 2: q = floor_div(num, 2); break;
+    case 3: q = floor_div(num, 3); break;
+    case 4: q = floor_div(num, 4); break;
+    case 5: q = floor_div(num, 5); break;
+    case 6: q = floor_div(num, 6); break;
+    default: q = floor_div(num, int64_t(c));
+  }
   return uint32_t(uint64_t(q));
 }
 
