@@ -81,6 +81,8 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
       return {};
     }
   }
+  // Means and bases first: when none takes predictor 3, the rest is not
+  // compressed for nothing (the caller writes the older version).
   size_t saved = 0;  // by predictor 3, over the runner-up, in the trial compression
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const PartStream& p = c.parts[i];
@@ -97,19 +99,21 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
       WriteQuantizedArray(mean, p.mean, level, max_predictor);
       WriteQuantizedArray(bases, p.bases, level, max_predictor);
     }
+  }
+  std::vector<uint8_t> part_table;
+  if (c.multipart && (!mesh || mesh_used)) part_table = PartTable(c, level);
+  // A single-part model pays for the part table 4.0 needs: predictor 3
+  // must save more than that.
+  if (mesh && !given.multipart && saved <= part_table.size()) mesh_used = false;
+  if (used) *used = mesh_used;
+  if (mesh && !mesh_used) return {};
+  for (const PartStream& p : c.parts) {
     WriteQuantizedArray(coefficients, p.coefficients, level, max_predictor);
     if (p.own_alignment) {
       WriteQuantizedArray(part_maps, p.alignment, level, max_predictor);
       any_maps = true;
     }
   }
-  std::vector<uint8_t> part_table;
-  if (c.multipart) part_table = PartTable(c, level);
-  // A single-part model pays for the part table 4.0 needs: predictor 3
-  // must save more than that.
-  if (mesh && !given.multipart && saved <= part_table.size()) mesh_used = false;
-  if (used) *used = mesh_used;
-  if (mesh && !mesh_used) return {};  // the caller writes the older version
 
   ContainerWriter file(mesh ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
