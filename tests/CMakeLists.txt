@@ -57,6 +57,12 @@ if(NOT MPCA_SANITIZE AND NOT MPCA_FUZZ)
   set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 300)
 endif()
 
+# The reference decoder's answers for the JavaScript decoder's tests (web/).
+add_executable(web_oracle web_oracle.c)
+set_target_properties(web_oracle PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(web_oracle PRIVATE mpca_decoder)
+target_compile_options(web_oracle PRIVATE -Wall -Wextra -pedantic)
+
 # glTF export checked by outside tools: the Khronos validator and three.js
 # (npm, test-only, installed into the build tree; the test skips without).
 add_test(NAME js_tools_setup
