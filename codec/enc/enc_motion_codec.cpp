@@ -319,6 +319,11 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     say("parts cannot reach the target: single-pass PCA");
     return EncodePca(a, o);
   }
+  // The global frames (3N x M) are let go here so that each encode below
+  // holds at most one copy: a layout that lost them rebuilds them (the same
+  // values: they are a function of the input).
+  frames.clear();
+  smoothed_layout.frames.prepared.reset();
   try {
     // Within 5 % by estimate the smoothed file is made and compared.
     const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;
@@ -366,6 +371,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   const Segmentation& seg = layout.seg;
   const bool aligned = layout.aligned;
   // Replaced, not modified, when maps are requantized: other layouts share it.
+  if (!layout.frames.prepared)
+    layout.frames.prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false));
   std::shared_ptr<const Prepared> global_frames = layout.frames.prepared;
   std::shared_ptr<const TimeSubspace> subspace = layout.frames.subspace;
   std::vector<PartData>& parts = layout.parts;
@@ -446,11 +453,18 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   // spends its error on its maps rather than on nothing.
   double noise_step = 0;
   int requantized = 0;
+  // Each part keeps its own frames (PartData::y) for fitting coefficients;
+  // the global frames, as large, are held only while parts are built from
+  // them, and rebuilt from the input when needed again.
   auto requantize = [&](double step) {
     say("requantizing maps and means");
     noise_step = step;
     ++requantized;
+    layout.frames.prepared.reset();
+    if (!aligned && global_frames->y.size() == 0)
+      global_frames = std::make_shared<Prepared>(Prepare(a, false, budget, false));
     if (aligned) {
+      global_frames.reset();  // before the new frames exist: one copy at a time
       auto requantized_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step));
       if (subspace) {  // the same subspace, the requantized frames projected onto it
         auto projected = std::make_shared<TimeSubspace>();
@@ -465,6 +479,11 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       candidates[p] = BuildPart(a, *global_frames, subspace.get(), parts[p].own_alignment, parts[p].similarity, budget,
                                 noise_step, &parts[p]);
     });
+    auto maps_only = std::make_shared<Prepared>();
+    maps_only->alignment = global_frames->alignment;
+    maps_only->mean = global_frames->mean;
+    maps_only->amplification = global_frames->amplification;
+    global_frames = std::move(maps_only);
   };
   requantize(alloc.delta);
   pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
