@@ -38,6 +38,17 @@ const std::vector<uint8_t>& Encoded() {
   return bytes;
 }
 
+// The same input without mesh prediction: the 1.0/2.0 layout v0.3.0 wrote,
+// so opening it measures what opening cost before version 4.
+const std::vector<uint8_t>& EncodedWithoutMeshPrediction() {
+  static const std::vector<uint8_t> bytes = [] {
+    mpca::EncodeOptions o;
+    o.mesh_prediction = false;
+    return mpca::Encode(Input(), o).bytes;
+  }();
+  return bytes;
+}
+
 void BM_EncodePca(benchmark::State& state) {
   mpca::EncodeOptions o;
   o.method = mpca::Method::kPca;
@@ -302,15 +313,26 @@ void BM_RooflineMemcpy(benchmark::State& state) {
 }
 BENCHMARK(BM_RooflineMemcpy);
 
+// Arg 0: the default file; 1: the same input without mesh prediction.
 void BM_DecoderCreate(benchmark::State& state) {
+  const std::vector<uint8_t>& file = state.range(0) == 0 ? Encoded() : EncodedWithoutMeshPrediction();
+  mpca_decoder* d = nullptr;
+  if (mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d) != MPCA_OK) {
+    state.SkipWithError("the file does not open");
+    return;
+  }
+  mpca_info info{};
+  mpca_decoder_info(d, &info);
+  mpca_decoder_destroy(d);
   for (auto _ : state) {
-    mpca_decoder* d = nullptr;
-    mpca_decoder_create(Encoded().data(), Encoded().size(), nullptr, nullptr, &d);
+    mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d);
     mpca_decoder_destroy(d);
   }
-  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(Encoded().size()));
+  state.counters["version"] = info.version_major;
+  state.counters["bytes"] = double(file.size());
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(file.size()));
 }
-BENCHMARK(BM_DecoderCreate)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecoderCreate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Encode time of every corpus entry with each method, registered at start
 // from manifest.json (none without the corpus). Filter with
