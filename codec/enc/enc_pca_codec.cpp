@@ -183,7 +183,11 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
         plan.pca = enc::ComputeGramPca(plan.prepared.y);
         u_k = -1;
         k = std::min(k, plan.pca.rank);
-      } else if (!o.bases && k < plan.pca.rank && truncation > 0.25 * budget) {
+      } else if (!o.bases && k < plan.pca.rank && (truncation > 0.25 * budget || measured > budget)) {
+        // The truncation estimate scales aligned-space residuals by the
+        // maps' mean gain; a direction the maps amplify more than that (an
+        // ill-conditioned fit) holds error the estimate does not see, so
+        // while the file misses, K grows too.
         k = std::min(plan.pca.rank, k + std::max(1, k / 4));
       }
       delta *= 0.5;
@@ -261,6 +265,15 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   for (size_t i = 0; i < plans.size(); ++i) {
     if (i > 0 && plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits && best.result.target_met) break;
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
+    if (BetterResult(e.result, best.result)) best = std::move(e);
+  }
+  // Forced affine maps that still miss (the maps turn singular when
+  // requantized finer, or the rounds run out): without maps the refinement
+  // always converges, so that file is made rather than one that misses the
+  // target; its metadata says it has no alignment.
+  if (!best.result.target_met && o.align == Alignment::kAffine && m >= 2) {
+    say("affine maps cannot reach the target: trying without alignment");
+    Encoded e = Refine(a, o, Plan(a, o, false, budget), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }
   if (o.zstd_level != best.contents.zstd_level) {
