@@ -62,6 +62,23 @@ add_executable(web_oracle web_oracle.c)
 set_target_properties(web_oracle PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_link_libraries(web_oracle PRIVATE mpca_decoder)
 target_compile_options(web_oracle PRIVATE -Wall -Wextra -pedantic)
+# The JavaScript decoder (web/) against the reference, and the three.js
+# player in Debian's Chromium: npm packages and chromium are installed by
+# the fixture, and each test skips with a message without them. (Not in
+# sanitizer builds: they test web/, which the Release run already covers.)
+if(NOT MPCA_SANITIZE AND NOT MPCA_FUZZ)
+  set(MPCA_WEB ${PROJECT_SOURCE_DIR}/web)
+  add_test(NAME web_setup COMMAND bash ${MPCA_WEB}/test/setup.sh ${MPCA_WEB})
+  set_tests_properties(web_setup PROPERTIES FIXTURES_SETUP web_tools TIMEOUT 900)
+  foreach(suite conformance corrupt api topology browser)
+    add_test(NAME web_${suite}
+      COMMAND bash ${MPCA_WEB}/test/run.sh ${MPCA_WEB}/test/${suite}.test.mjs $<TARGET_FILE_DIR:mpca-enc>
+        $<TARGET_FILE:web_oracle> ${MPCA_SHARED_CORPUS})
+    set_tests_properties(web_${suite} PROPERTIES FIXTURES_REQUIRED web_tools SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endforeach()
+  add_test(NAME web_kernel_reproducible COMMAND bash ${MPCA_WEB}/test/kernel_reproducible.sh)
+  set_tests_properties(web_kernel_reproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
 
 # glTF export checked by outside tools: the Khronos validator and three.js
 # (npm, test-only, installed into the build tree; the test skips without).

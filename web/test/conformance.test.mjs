@@ -1,0 +1,172 @@
+// Decoded frames against the reference: vectors.txt digests, the oracle's
+// frames for the corpus and for files the encoder writes now, decodeTime.
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import crypto from 'node:crypto';
+import { createDecoder } from '../mpca.js';
+import {
+  CONFORMANCE_DIR, ORACLE, TOOLS_DIR, SHARED_CORPUS, corpusFiles, readVectors, haveOracle, haveTools,
+  haveShared, tempDir, oracleFrames, oracleTime, encodeGenerated, encodeFile, bboxDiagonal, compareFloats,
+  listChunks,
+} from '../test-lib/common.mjs';
+
+// wasm: true = the WebAssembly SIMD kernels (the default), false = the JS path.
+async function decodeAll(file, wasm = true) {
+  const d = await createDecoder(new Uint8Array(fs.readFileSync(file)), { wasm });
+  const { vertexCount: N, frameCount: M } = d.info;
+  const all = new Float32Array(3 * N * M);
+  for (let k = 0; k < M; k++) d.decodeFrame(k, all.subarray(3 * N * k, 3 * N * (k + 1)));
+  return { d, all, N, M };
+}
+
+// JS frames vs the oracle's: bit-exact, or within spec section 5's tolerance.
+async function checkAgainstOracle(t, file, tmp) {
+  const { d, all, N, M } = await decodeAll(file);
+  const ref = oracleFrames(file, tmp);
+  assert.equal(ref.n, N);
+  assert.equal(ref.m, M);
+  const diag = bboxDiagonal(ref.data.subarray(0, 3 * N));
+  const cmp = compareFloats(all, ref.data, diag);
+  t.diagnostic(`${path.basename(file)}: ${cmp.exact ? 'bit-exact' : `max difference ${cmp.ratio.toExponential(3)} of the diagonal`}`);
+  assert.ok(cmp.exact || cmp.ratio <= 1e-5, `outside the tolerance: ${cmp.ratio}`);
+  return d;
+}
+
+function checkTimes(t, d, file, tmp) {
+  const { frameCount: M, framesPerSecond: fps, vertexCount: N } = d.info;
+  const times = [0, 0.25 / fps, Math.min(M - 1, 1.5) / fps, (M - 1) * 0.37 / fps, (M - 1) * 0.731 / fps, (M - 1) / fps];
+  for (const w of d.windows.slice(1)) times.push((w.firstFrame - 0.4) / fps); // across a window boundary
+  let exact = 0;
+  for (const s of times) {
+    const js = d.decodeTime(s);
+    const ref = oracleTime(file, s, tmp);
+    const cmp = compareFloats(js, ref, bboxDiagonal(ref.subarray(0, 3 * N)));
+    if (cmp.exact) exact++;
+    assert.ok(cmp.exact || cmp.ratio <= 1e-5, `decodeTime(${s}) outside the tolerance: ${cmp.ratio}`);
+  }
+  t.diagnostic(`decodeTime: ${exact} of ${times.length} times bit-exact`);
+}
+
+for (const wasm of [true, false]) {
+  test(`conformance vectors (spec section 8), ${wasm ? 'wasm kernels' : 'JS path'}`, async (t) => {
+    const vectors = readVectors();
+    assert.ok(vectors.size >= 5);
+    for (const [file, v] of vectors) {
+      const { d, all, N, M } = await decodeAll(path.join(CONFORMANCE_DIR, file), wasm);
+      assert.equal(Boolean(d._kx), wasm, 'kernel use');
+      assert.equal(N, v.n, file);
+      assert.equal(M, v.m, file);
+      const sha = crypto.createHash('sha256').update(new Uint8Array(all.buffer)).digest('hex');
+      assert.equal(sha, v.sha, `${file}: digest differs`);
+    }
+    t.diagnostic(`${vectors.size} files match their digests bit for bit`);
+  });
+}
+
+test('JS path and wasm kernels agree on decodeTime', async () => {
+  for (const file of corpusFiles()) {
+    const bytes = new Uint8Array(fs.readFileSync(file));
+    const a = await createDecoder(bytes);
+    const b = await createDecoder(bytes, { wasm: false });
+    const { frameCount: M, framesPerSecond: fps } = a.info;
+    const times = [0, 0.3 / fps, (M - 1) * 0.41 / fps, (M - 1) / fps];
+    for (const w of a.windows.slice(1)) times.push((w.firstFrame - 0.6) / fps);
+    for (const s of times) {
+      assert.deepEqual(new Uint32Array(a.decodeTime(s).buffer), new Uint32Array(b.decodeTime(s).buffer), `${file} at ${s}`);
+    }
+  }
+});
+
+test('corpus files against the oracle', async (t) => {
+  if (!haveOracle()) return t.skip(`no oracle at ${ORACLE} (set MPCA_ORACLE)`);
+  const tmp = tempDir();
+  try {
+    for (const file of corpusFiles()) {
+      const d = await checkAgainstOracle(t, file, tmp);
+      checkTimes(t, d, file, tmp);
+    }
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+});
+
+function hasChunk(file, type) {
+  const b = new Uint8Array(fs.readFileSync(file));
+  for (const c of listChunks(b)) {
+    if (c.type === type) return true;
+    if (c.type === 'WIND' && listChunks(b, c.payload, c.payload + c.length).some((x) => x.type === type)) return true;
+  }
+  return false;
+}
+
+const hasShared = (d) => d.windows.some((w) => w.parts.some((p) => p.weights.some((x) => x < 1)));
+
+// name, generator args, encoder args, expected major, extra checks
+const GENERATED = [
+  ['creature-pca', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--method', 'pca'], 1],
+  ['creature-motion', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], [], 2,
+    (d, f) => assert.ok(d.info.partCount > 1 && hasChunk(f, 'PALN'), 'parts with own maps')],
+  ['creature-no-mesh-prediction', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--no-mesh-prediction'], 2],
+  ['creature-window-20', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--window', '20'], 3,
+    (d) => assert.equal(d.info.windowCount, 3)],
+  ['creature-target-0.1', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--target-error', '0.1'], null],
+  ['waves-motion', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], [], 4],
+  ['waves-similarity', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity'], 4,
+    (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own similarity maps')],
+  ['flag-overlap-2', ['--kind', 'flag', '--resolution', '16', '--frames', '40'], ['--overlap', '2'], 4],
+  ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 4,
+    (d, f) => { assert.ok(hasChunk(f, 'PALN'), 'own maps'); assert.ok(hasShared(d), 'shared vertices'); }],
+  ['rigid-affine', ['--kind', 'rigid-pieces', '--resolution', '12', '--frames', '40'], ['--align', 'affine'], 2,
+    (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own affine maps')],
+  ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 2],
+  ['biped-window-20', ['--kind', 'biped', '--resolution', '12', '--frames', '60'], ['--window', '20', '--align', 'similarity'], 3],
+];
+
+test('files the encoder writes now, every version and feature', async (t) => {
+  if (!haveOracle()) return t.skip(`no oracle at ${ORACLE} (set MPCA_ORACLE)`);
+  if (!haveTools()) return t.skip(`no mpca-gen/mpca-enc in ${TOOLS_DIR} (set MPCA_TOOLS_DIR)`);
+  const tmp = tempDir();
+  const majors = new Set();
+  let own = 0, shared = 0;
+  try {
+    for (const [name, gen, enc, major, extra] of GENERATED) {
+      const genName = gen.join('_').replace(/[^a-z0-9_]/gi, '');
+      fs.mkdirSync(path.join(tmp, genName), { recursive: true });
+      const file = encodeGenerated(path.join(tmp, genName), name, gen, enc);
+      const d = await checkAgainstOracle(t, file, tmp);
+      if (major !== null) assert.equal(d.info.versionMajor, major, `${name}: version`);
+      if (extra) extra(d, file);
+      majors.add(d.info.versionMajor);
+      if (hasChunk(file, 'PALN')) own++;
+      if (hasShared(d)) shared++;
+      checkTimes(t, d, file, tmp);
+    }
+    for (const v of [1, 2, 3, 4]) assert.ok(majors.has(v), `no file of version ${v}`);
+    assert.ok(own > 0 && shared > 0);
+    t.diagnostic(`${GENERATED.length} files; versions ${[...majors].sort().join(', ')}; ${own} with own part maps, ${shared} with shared vertices`);
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+});
+
+test('shared corpus entries, default settings', async (t) => {
+  if (!haveOracle()) return t.skip(`no oracle at ${ORACLE} (set MPCA_ORACLE)`);
+  if (!haveTools()) return t.skip(`no mpca-enc in ${TOOLS_DIR} (set MPCA_TOOLS_DIR)`);
+  if (!haveShared()) return t.skip(`no shared corpus at ${SHARED_CORPUS} (set MPCA_SHARED_CORPUS)`);
+  const tmp = tempDir();
+  try {
+    for (const [entry, major] of [['horse-gallop', 4], ['Fox', 2]]) {
+      const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
+      if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
+      const file = encodeFile(tmp, entry, pc2, []);
+      const d = await checkAgainstOracle(t, file, tmp);
+      t.diagnostic(`${entry}: version ${d.info.versionMajor}.${d.info.versionMinor}, ${d.info.partCount} parts`);
+      assert.equal(d.info.versionMajor, major);
+      checkTimes(t, d, file, tmp);
+    }
+  } finally {
+    fs.rmSync(tmp, { recursive: true, force: true });
+  }
+});
