@@ -1,5 +1,7 @@
 // Per-frame decoding speed: this JS decoder vs the C reference (web_oracle
-// bench), same files, same run. Usage: node web/bench/decode_bench.mjs [FILE.mpca ...]
+// bench), same files, same run. Usage: node web/bench/decode_bench.mjs [--markdown] [FILE.mpca ...]
+// --markdown prints the table for bench/results.md (section web-speed):
+//   node web/bench/decode_bench.mjs --markdown | python3 bench/bench_common.py bench/results.md web-speed "web/bench/decode_bench.mjs --markdown"
 // With no arguments: the conformance files, a generated 64x48-ring creature of
 // 200 frames, and the shared corpus's chickenCrossing when present.
 import fs from 'node:fs';
@@ -28,7 +30,8 @@ async function jsNsPerFrame(file) {
   return { ns: best, info: d.info };
 }
 
-const files = process.argv.slice(2);
+const markdown = process.argv.includes('--markdown');
+const files = process.argv.slice(2).filter((a) => a !== '--markdown');
 let tmp = null;
 if (!files.length) {
   for (const f of fs.readdirSync(CONFORMANCE_DIR).sort()) if (f.endsWith('.mpca')) files.push(path.join(CONFORMANCE_DIR, f));
@@ -60,6 +63,16 @@ for (const file of files) {
     N: i.vertexCount, M: i.frameCount, K: i.componentCount, parts: i.partCount,
     js: js.ns, c, ratio: js.ns / c,
   });
+}
+if (markdown) {
+  const fixed = (x, d) => (Number.isFinite(x) ? x.toFixed(d) : '-');
+  console.log('| file | version | vertices | frames | K | parts | JS ns/frame | C ns/frame | JS / C |');
+  console.log('|---|---|---:|---:|---:|---:|---:|---:|---:|');
+  for (const r of rows) {
+    console.log(`| ${r.file} | ${r.version} | ${r.N} | ${r.M} | ${r.K} | ${r.parts} | ${fixed(r.js, 0)} | ${fixed(r.c, 0)} | ${fixed(r.ratio, 2)} |`);
+  }
+  if (tmp) fs.rmSync(tmp, { recursive: true, force: true });
+  process.exit(0);
 }
 const pad = (s, n) => String(s).padEnd(n);
 const num = (x) => (Number.isFinite(x) ? x.toFixed(0) : '-');
