@@ -1362,7 +1362,7 @@ class Decoder {
   /** The mesh at `seconds` (mpca_decoder_decode_time). */
   decodeTime(seconds, out) {
     if (typeof seconds !== 'number') fail(Status.INVALID_ARGUMENT, 'seconds must be a number');
-    if (Number.isNaN(seconds)) fail(Status.OUT_OF_RANGE, 'time is NaN');
+    if (!Number.isFinite(seconds)) fail(Status.INVALID_ARGUMENT, `time ${seconds} is not finite`);
     out = this._checkOut(out);
     const M = this._M;
     let f = seconds * this._fps;
@@ -1416,7 +1416,10 @@ class Decoder {
   }
 }
 
-function makePart(p) {
+// `alwaysBlend`: version 2 blends every part, even a single one holding
+// every vertex in order (so a -0 coordinate comes out +0, spec section 5);
+// versions 1 and 4 write such a part directly.
+function makePart(p, alwaysBlend) {
   const cache = { scale: NaN, w: null };
   const part = {
     n: p.n, k: p.k, ids: p.ids, weights: p.weights, mean: p.mean, bases: p.bases,
@@ -1431,8 +1434,8 @@ function makePart(p) {
       return cache.w;
     },
   };
-  let identity = true;
-  for (let j = 0; j < p.n; j++) if (p.ids[j] !== j) { identity = false; break; }
+  let identity = !alwaysBlend;
+  for (let j = 0; identity && j < p.n; j++) if (p.ids[j] !== j) identity = false;
   part.identity = identity;
   return part;
 }
@@ -1485,7 +1488,7 @@ function openSync(bytes, limits, draco) {
     tris = f.tris;
     metadata = f.metadata;
     windowsInternal = f.windows.map((w) => ({
-      firstFrame: w.firstFrame, frameCount: w.frameCount, parts: w.model.parts.map(makePart),
+      firstFrame: w.firstFrame, frameCount: w.frameCount, parts: w.model.parts.map((p) => makePart(p, w.model.major === 2)),
     }));
     aligned = f.windows.some((w) => w.model.aligned);
     K = head.K;
@@ -1496,7 +1499,7 @@ function openSync(bytes, limits, draco) {
     head = m.head;
     tris = ctx.tris;
     metadata = m.metadata;
-    windowsInternal = [{ firstFrame: 0, frameCount: head.M, parts: m.parts.map(makePart) }];
+    windowsInternal = [{ firstFrame: 0, frameCount: head.M, parts: m.parts.map((p) => makePart(p, m.major === 2)) }];
     aligned = m.aligned;
     K = head.K;
     partCount = m.parts.length;

@@ -50,7 +50,9 @@ test('info, triangles and frame errors', async () => {
   assert.throws(() => d.decodeFrame(1.5), (e) => e.code === 'OUT_OF_RANGE');
   assert.throws(() => d.decodeFrame(0, new Float32Array(3 * 819 - 1)), (e) => e.code === 'BUFFER_TOO_SMALL');
   assert.throws(() => d.decodeTime(-1), (e) => e.code === 'OUT_OF_RANGE');
-  assert.throws(() => d.decodeTime(NaN), (e) => e.code === 'OUT_OF_RANGE');
+  // A non-finite time is a bad argument, not a time outside the clip (as mpca_decoder_decode_time).
+  assert.throws(() => d.decodeTime(NaN), (e) => e.code === 'INVALID_ARGUMENT');
+  assert.throws(() => d.decodeTime(Infinity), (e) => e.code === 'INVALID_ARGUMENT');
   assert.throws(() => d.decodeTime(4), (e) => e.code === 'OUT_OF_RANGE');
   const out = new Float32Array(3 * 819 + 5).fill(7);
   assert.equal(d.decodeFrame(3, out), out);
