@@ -6,7 +6,8 @@
  *                                prints "<status number> <path>" for each
  *   web_oracle frames FILE OUT   writes every decoded frame to OUT
  *                                (binary32 LE, frame-major), prints "N M"
- *   web_oracle time FILE T OUT   writes the mesh at T seconds to OUT
+ *   web_oracle time FILE T OUT   writes the mesh at T seconds to OUT; prints
+ *                                the status number of mpca_decoder_decode_time
  *   web_oracle bench FILE REPS   least-of-REPS time of decoding every frame
  *                                once, printed as nanoseconds per frame
  *
@@ -121,6 +122,7 @@ static int cmd_time(const char* path, const char* seconds, const char* out) {
   positions = (float*)malloc(floats ? floats * sizeof(float) : 1);
   status = mpca_decoder_decode_time(decoder, strtod(seconds, NULL), positions, 12,
                                     floats * sizeof(float));
+  printf("%d\n", (int)status);
   ok = status == MPCA_OK;
   if (!ok) fprintf(stderr, "web_oracle: %s at %s s: %s\n", path, seconds, mpca_status_string(status));
   ok = ok && write_floats(out, positions, floats);

@@ -76,6 +76,16 @@ export function oracleTime(file, seconds, tmp) {
   return new Float32Array(b.buffer, b.byteOffset, b.byteLength / 4);
 }
 
+// The reference's status for decode_time at `seconds` (0 = OK).
+export function oracleTimeStatus(file, seconds, tmp) {
+  const out = path.join(tmp, `time-status-${path.basename(file)}.bin`);
+  const r = spawnSync(ORACLE, ['time', file, String(seconds), out], { encoding: 'utf8' });
+  fs.rmSync(out, { force: true });
+  const status = Number(r.stdout.trim());
+  if (r.stdout.trim() === '' || !Number.isInteger(status)) throw new Error(`web_oracle time gave no status: ${r.stderr}`);
+  return status;
+}
+
 export function oracleBench(file, reps) {
   return Number(execFileSync(ORACLE, ['bench', file, String(reps)]).toString().trim().split(/\s+/)[0]);
 }

@@ -293,7 +293,7 @@ test( 'three.js playback in Chromium matches the C decoder', { timeout: 120000 }
 				for ( const e of gaps ) assert.ok( e <= TOLERANCE, `${entry.name} ${mode}: ${e.toExponential( 2 )} of the diagonal between two windows` );
 				for ( const e of atFrames ) assert.ok( e <= TOLERANCE, `${entry.name} ${mode}: ${e.toExponential( 2 )} of the diagonal at a frame time` );
 				if ( exactBetween ) for ( const e of between ) assert.ok( e <= TOLERANCE, `${entry.name} ${mode}: ${e.toExponential( 2 )} of the diagonal between frames` );
-				else for ( const e of between ) assert.ok( e <= 0.05, `${entry.name} ${mode}: between frames ${e.toExponential( 2 )} of the diagonal (slerp vs straight line), implausibly large` );
+				else for ( const e of between ) assert.ok( e <= 1e-3, `${entry.name} ${mode}: between frames ${e.toExponential( 2 )} of the diagonal (slerp vs straight line; at most 4.5e-4 seen), too large` );
 
 				// The picture: not blank; the GPU and CPU paths draw the same.
 				await page.evaluate( ( sec ) => window.mpcaApp.setTime( sec ), frameTimes[ 2 ] );

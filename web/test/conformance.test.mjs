@@ -5,10 +5,10 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import crypto from 'node:crypto';
-import { createDecoder } from '../mpca.js';
+import { createDecoder, MpcaError } from '../mpca.js';
 import {
   CONFORMANCE_DIR, ORACLE, TOOLS_DIR, SHARED_CORPUS, corpusFiles, readVectors, haveOracle, haveTools,
-  haveShared, tempDir, oracleFrames, oracleTime, encodeGenerated, encodeFile, bboxDiagonal, compareFloats,
+  haveShared, tempDir, oracleFrames, oracleTime, oracleTimeStatus, encodeGenerated, encodeFile, bboxDiagonal, compareFloats,
   listChunks,
 } from '../test-lib/common.mjs';
 
@@ -21,17 +21,23 @@ async function decodeAll(file, wasm = true) {
   return { d, all, N, M };
 }
 
-// JS frames vs the oracle's: bit-exact, or within spec section 5's tolerance.
+// JS frames vs the oracle's, on both the wasm kernels and the JS path: bit
+// for bit (section 5's order in binary32; the spec's 1e-5 tolerance is for
+// decoders that sum otherwise, and this one claims the exact bits).
 async function checkAgainstOracle(t, file, tmp) {
-  const { d, all, N, M } = await decodeAll(file);
   const ref = oracleFrames(file, tmp);
-  assert.equal(ref.n, N);
-  assert.equal(ref.m, M);
-  const diag = bboxDiagonal(ref.data.subarray(0, 3 * N));
-  const cmp = compareFloats(all, ref.data, diag);
-  t.diagnostic(`${path.basename(file)}: ${cmp.exact ? 'bit-exact' : `max difference ${cmp.ratio.toExponential(3)} of the diagonal`}`);
-  assert.ok(cmp.exact || cmp.ratio <= 1e-5, `outside the tolerance: ${cmp.ratio}`);
-  return d;
+  let decoder = null;
+  for (const wasm of [true, false]) {
+    const { d, all, N, M } = await decodeAll(file, wasm);
+    assert.equal(ref.n, N);
+    assert.equal(ref.m, M);
+    const diag = bboxDiagonal(ref.data.subarray(0, 3 * N));
+    const cmp = compareFloats(all, ref.data, diag);
+    assert.ok(cmp.exact, `${path.basename(file)} (${wasm ? 'wasm' : 'JS path'}): not bit-exact, max difference ${cmp.ratio} of the diagonal`);
+    if (wasm) decoder = d;
+  }
+  t.diagnostic(`${path.basename(file)}: bit-exact (wasm kernels and JS path)`);
+  return decoder;
 }
 
 function checkTimes(t, d, file, tmp) {
@@ -44,9 +50,25 @@ function checkTimes(t, d, file, tmp) {
     const ref = oracleTime(file, s, tmp);
     const cmp = compareFloats(js, ref, bboxDiagonal(ref.subarray(0, 3 * N)));
     if (cmp.exact) exact++;
-    assert.ok(cmp.exact || cmp.ratio <= 1e-5, `decodeTime(${s}) outside the tolerance: ${cmp.ratio}`);
+    assert.ok(cmp.exact, `decodeTime(${s}) not bit-exact: max difference ${cmp.ratio} of the diagonal`);
   }
   t.diagnostic(`decodeTime: ${exact} of ${times.length} times bit-exact`);
+  // The ends' slack of a thousandth of a frame, just inside and outside it,
+  // and times that are not numbers of the clip: the reference's status.
+  const edges = [-0.0005 / fps, -0.002 / fps, (M - 1 + 0.0009) / fps, (M - 1 + 0.002) / fps, -1, NaN, Infinity];
+  for (const s of edges) {
+    const want = oracleTimeStatus(file, s, tmp);
+    let got = 0;
+    try {
+      const js = d.decodeTime(s);
+      const ref = oracleTime(file, s, tmp);
+      assert.ok(compareFloats(js, ref, 1).exact, `decodeTime(${s}) not bit-exact`);
+    } catch (e) {
+      if (!(e instanceof MpcaError)) throw e;
+      got = e.status;
+    }
+    assert.equal(got, want, `decodeTime(${s}): JS status ${got}, reference ${want}`);
+  }
 }
 
 for (const wasm of [true, false]) {
