@@ -8,6 +8,8 @@
  *                                (binary32 LE, frame-major), prints "N M"
  *   web_oracle time FILE T OUT   writes the mesh at T seconds to OUT; prints
  *                                the status number of mpca_decoder_decode_time
+ *   web_oracle triangles FILE OUT  writes the 3T vertex indices (uint32 LE)
+ *                                  to OUT, prints "T"
  *   web_oracle bench FILE REPS   least-of-REPS time of decoding every frame
  *                                once, printed as nanoseconds per frame
  *
@@ -131,6 +133,27 @@ static int cmd_time(const char* path, const char* seconds, const char* out) {
   return ok ? 0 : 1;
 }
 
+static int cmd_triangles(const char* path, const char* out) {
+  mpca_info info;
+  mpca_decoder* decoder = open_file(path, &info);
+  size_t count;
+  uint32_t* indices;
+  FILE* f;
+  int ok;
+  if (!decoder) return 1;
+  count = (size_t)info.triangle_count * 3;
+  indices = (uint32_t*)malloc(count ? count * sizeof(uint32_t) : 1);
+  ok = indices && mpca_decoder_triangles(decoder, indices, count) == MPCA_OK;
+  f = ok ? fopen(out, "wb") : NULL;
+  ok = f && fwrite(indices, sizeof(uint32_t), count, f) == count;
+  if (f && fclose(f) != 0) ok = 0;
+  if (!ok) fprintf(stderr, "web_oracle: %s: triangles not written\n", path);
+  else printf("%u\n", info.triangle_count);
+  free(indices);
+  mpca_decoder_destroy(decoder);
+  return ok ? 0 : 1;
+}
+
 static double now_seconds(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -164,11 +187,12 @@ static int cmd_bench(const char* path, const char* reps_text) {
 
 int main(int argc, char** argv) {
   const char* usage =
-      "usage: web_oracle status | frames FILE OUT | time FILE SECONDS OUT | bench FILE REPS\n";
+      "usage: web_oracle status | frames FILE OUT | time FILE SECONDS OUT | triangles FILE OUT | bench FILE REPS\n";
   if (argc == 2 && strcmp(argv[1], "status") == 0) return cmd_status();
   if (argc == 4 && strcmp(argv[1], "frames") == 0) return cmd_frames(argv[2], argv[3]);
   if (argc == 5 && strcmp(argv[1], "time") == 0) return cmd_time(argv[2], argv[3], argv[4]);
   if (argc == 4 && strcmp(argv[1], "bench") == 0) return cmd_bench(argv[2], argv[3]);
+  if (argc == 4 && strcmp(argv[1], "triangles") == 0) return cmd_triangles(argv[2], argv[3]);
   fputs(usage, stderr);
   return 1;
 }

@@ -76,6 +76,35 @@ export function oracleTime(file, seconds, tmp) {
   return new Float32Array(b.buffer, b.byteOffset, b.byteLength / 4);
 }
 
+// The reference's triangles (mpca_decoder_triangles), 3T indices.
+export function oracleTriangles(file, tmp) {
+  const out = path.join(tmp, `triangles-${path.basename(file)}.bin`);
+  execFileSync(ORACLE, ['triangles', file, out], { stdio: ['ignore', 'pipe', 'pipe'] });
+  const b = fs.readFileSync(out);
+  fs.unlinkSync(out);
+  return new Uint32Array(b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength));
+}
+
+// The triangle set with winding: each face rotated to start at its smallest
+// index, then sorted (face order and starting corner are not part of the
+// format, spec section 4.2).
+export function canonicalTriangles(t) {
+  const faces = [];
+  for (let f = 0; f + 2 < t.length; f += 3) {
+    const a = t[f], b = t[f + 1], c = t[f + 2];
+    if (a <= b && a <= c) faces.push([a, b, c]);
+    else if (b <= a && b <= c) faces.push([b, c, a]);
+    else faces.push([c, a, b]);
+  }
+  faces.sort((x, y) => x[0] - y[0] || x[1] - y[1] || x[2] - y[2]);
+  return faces.map((f) => f.join(' ')).join(',');
+}
+
+// mpca-info --json of a file: counts and metadata as the reference reads them.
+export function referenceInfo(file) {
+  return JSON.parse(execFileSync(path.join(TOOLS_DIR, 'mpca-info'), ['--json', file]).toString());
+}
+
 // The reference's status for decode_time at `seconds` (0 = OK).
 export function oracleTimeStatus(file, seconds, tmp) {
   const out = path.join(tmp, `time-status-${path.basename(file)}.bin`);

@@ -8,7 +8,7 @@ import crypto from 'node:crypto';
 import { createDecoder, MpcaError } from '../mpca.js';
 import {
   CONFORMANCE_DIR, ORACLE, TOOLS_DIR, SHARED_CORPUS, corpusFiles, readVectors, haveOracle, haveTools,
-  haveShared, tempDir, oracleFrames, oracleTime, oracleTimeStatus, encodeGenerated, encodeFile, bboxDiagonal, compareFloats,
+  haveShared, tempDir, oracleFrames, oracleTime, oracleTimeStatus, oracleTriangles, canonicalTriangles, referenceInfo, encodeGenerated, encodeFile, bboxDiagonal, compareFloats,
   listChunks,
 } from '../test-lib/common.mjs';
 
@@ -36,7 +36,15 @@ async function checkAgainstOracle(t, file, tmp) {
     assert.ok(cmp.exact, `${path.basename(file)} (${wasm ? 'wasm' : 'JS path'}): not bit-exact, max difference ${cmp.ratio} of the diagonal`);
     if (wasm) decoder = d;
   }
-  t.diagnostic(`${path.basename(file)}: bit-exact (wasm kernels and JS path)`);
+  // Triangles, counts and metadata as the reference reads them.
+  assert.equal(canonicalTriangles(decoder.triangles), canonicalTriangles(oracleTriangles(file, tmp)),
+    `${path.basename(file)}: triangles differ from the reference's`);
+  const info = referenceInfo(file);
+  assert.deepEqual(
+    [decoder.info.vertexCount, decoder.info.triangleCount, decoder.info.frameCount, decoder.info.componentCount],
+    [info.vertices, info.triangles, info.frames, info.components], `${path.basename(file)}: counts`);
+  assert.deepEqual(decoder.info.metadata, info.metadata || {}, `${path.basename(file)}: metadata`);
+  t.diagnostic(`${path.basename(file)}: bit-exact (wasm kernels and JS path); triangles, counts and metadata agree`);
   return decoder;
 }
 
