@@ -8,10 +8,21 @@ import { statusName } from '../mpca.js';
 import { mutations, craftedCases, zstdFrameCases, quantizedOrderCases, jsStatus } from '../test-lib/mutations.mjs';
 import { spawnSync } from 'node:child_process';
 import {
-  corpusFiles, haveOracle, ORACLE, oracleStatuses, tempDir,
+  corpusFiles, haveOracle, haveTools, ORACLE, oracleStatuses, tempDir, encodeGenerated,
 } from '../test-lib/common.mjs';
 
+// The released files, and two the encoder writes now with what they lack:
+// parts with their own similarity maps (log-scale checks, spec 4.9), own
+// affine maps with shared, blended vertices (4.8).
 const files = corpusFiles();
+if (haveTools()) {
+  const generated = tempDir('mpca-corrupt-gen-');
+  process.on('exit', () => fs.rmSync(generated, { recursive: true, force: true }));
+  files.push(encodeGenerated(generated, 'waves-similarity', ['--kind', 'waves', '--resolution', '10', '--frames', '30'],
+    ['--align', 'similarity']));
+  files.push(encodeGenerated(generated, 'drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'],
+    ['--align', 'affine']));
+}
 // the zstd program, for frames with a content checksum (optional)
 const ZSTD_CLI = spawnSync('zstd', ['--version']).status === 0 ? 'zstd' : null;
 
