@@ -94,6 +94,16 @@ function readFloats( file ) {
 
 }
 
+// The reference's vertex and frame counts ("N M" from web_oracle frames).
+function oracleFrameCounts( file, tmp ) {
+
+	const out = path.join( tmp, 'counts.bin' );
+	const [ n, m ] = execFileSync( ORACLE, [ 'frames', file, out ] ).toString().trim().split( /\s+/ ).map( Number );
+	fs.rmSync( out, { force: true } );
+	return { n, m };
+
+}
+
 function sequenceDiagonal( file, tmp ) {
 
 	const out = path.join( tmp, 'frames.bin' );
@@ -328,6 +338,25 @@ test( 'three.js playback in Chromium matches the C decoder', { timeout: 120000 }
 		} );
 
 	}
+
+	await t.test( 'MPCALoader.loadAsync (the README\'s line) loads a file by URL', async () => {
+
+		const entry = files[ 0 ];
+		const got = await page.evaluate( async ( url ) => {
+
+			const { MPCALoader } = await import( '/web/MPCALoader.js' );
+			const r = await new MPCALoader().setDecoderPath( '/web/node_modules/three/examples/jsm/libs/draco/' ).loadAsync( url );
+			return { n: r.info.vertexCount, m: r.info.frameCount, fps: r.info.framesPerSecond, duration: r.clip.duration,
+				positions: r.mesh.geometry.getAttribute( 'position' ).count };
+
+		}, entry.url );
+		const ref = oracleFrameCounts( entry.file, tmp );
+		assert.equal( got.n, ref.n );
+		assert.equal( got.m, ref.m );
+		assert.equal( got.positions, ref.n );
+		assert.ok( Math.abs( got.duration - ( ref.m - 1 ) / got.fps ) < 1e-9, `clip duration ${got.duration}` );
+
+	} );
 
 	await t.test( "'auto' falls back to the CPU path beyond the GPU limits", async () => {
 
