@@ -59,6 +59,34 @@ TEST(GramPca, PartialSolveStaysOrthonormalOnClusteredEigenvalues) {
   ExpectMatchesFullSolve(Data(900, 300, true), 96, true);
 }
 
+// The encoder computes the PCA of large matrices a block of rows at a time
+// (BlockedGramPca, BlockedSpatialBases) so as not to hold them whole: on a
+// matrix that spans several blocks, with a last block shorter than the
+// others, the result is that of the whole-matrix solve.
+TEST(GramPca, BlockedSolveMatchesTheWholeMatrixOne) {
+  const Eigen::Index rows = 2 * enc::kRowBlock + 3 * 101;
+  const Eigen::MatrixXd y = Data(rows, 150, false);
+  const enc::RowBlocks blocks = [&y](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* out) {
+    *out = y.middleRows(first, count);
+  };
+  const int k = 40;
+  const enc::GramPca whole = enc::ComputeGramPca(y, k);
+  const enc::GramPca blocked = enc::BlockedGramPca(rows, y.cols(), blocks, k);
+  ASSERT_EQ(blocked.energy.size(), whole.energy.size());
+  EXPECT_EQ(blocked.rank, whole.rank);
+  for (Eigen::Index j = 0; j < whole.energy.size(); ++j)
+    EXPECT_NEAR(blocked.energy(j), whole.energy(j), 1e-10 * whole.energy(0)) << j;
+  const Eigen::MatrixXd u_whole = enc::SpatialBases(y, whole, k);
+  const Eigen::MatrixXd u_blocked = enc::BlockedSpatialBases(rows, blocks, blocked, k);
+  ASSERT_EQ(u_blocked.rows(), rows);
+  for (int j = 0; j < k; ++j) {
+    EXPECT_GT(std::abs(blocked.time.col(j).dot(whole.time.col(j))), 1 - 1e-9) << j;
+    // Unit bases, the same up to the sign their time vectors took.
+    EXPECT_NEAR(u_blocked.col(j).norm(), 1.0, 1e-9) << j;
+    EXPECT_GT(std::abs(u_blocked.col(j).dot(u_whole.col(j))), 1 - 1e-9) << j;
+  }
+}
+
 // The shared time subspace (DominantTimeSubspace + ProjectedPca), against
 // the exact PCA of the same rows: what a part's estimates rely on.
 namespace {

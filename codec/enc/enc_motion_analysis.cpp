@@ -23,17 +23,32 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
   std::vector<uint32_t> vertices(s_count);
   for (uint32_t s = 0; s < s_count; ++s) vertices[s] = g.representative[subset[s]];
   const Animation sub = SubAnimation(a, vertices);
-  std::vector<AffineMap> maps = FitAlignment(sub);
-  Eigen::MatrixXd y(3 * Eigen::Index(s_count), m);
-  std::vector<double> frame(size_t(3) * s_count);
-  for (uint32_t f = 0; f < m; ++f) {
+  std::vector<AffineMap> inverses = FitAlignment(sub);
+  for (AffineMap& map : inverses) {
     AffineMap inverse;
-    if (!InvertMap(maps[f], &inverse)) inverse = IdentityMap();
-    ApplyMap(inverse, sub.Frame(f), s_count, frame.data());
-    y.col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), Eigen::Index(frame.size()));
+    map = InvertMap(map, &inverse) ? inverse : IdentityMap();
   }
-  y.colwise() -= y.rowwise().mean().eval();
-  GramPca pca = ComputeGramPca(y, o.max_analysis_bases);
+  // Rows [first, first + count) of the aligned frames, centred on their
+  // mean over time.
+  const RowBlocks aligned_rows = [&](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* block) {
+    const uint32_t v0 = uint32_t(first / 3), vertex_count = uint32_t(count / 3);
+    block->resize(count, m);
+    std::vector<double> frame(static_cast<size_t>(count));
+    for (uint32_t f = 0; f < m; ++f) {
+      ApplyMap(inverses[f], sub.Frame(f) + size_t(3) * v0, vertex_count, frame.data());
+      block->col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), count);
+    }
+    block->colwise() -= block->rowwise().mean().eval();
+  };
+  const Eigen::Index rows = 3 * Eigen::Index(s_count);
+  // Large subsets (3N x M beside the encoder's other copies) a block of
+  // rows at a time; smaller ones whole, as the Gram matrix on the smaller
+  // side needs (and as their files were made before).
+  const bool blocked = rows > kRowBlock && m <= rows;
+  Eigen::MatrixXd y;
+  if (!blocked) aligned_rows(0, rows, &y);
+  GramPca pca = blocked ? BlockedGramPca(rows, m, aligned_rows, o.max_analysis_bases)
+                        : ComputeGramPca(y, o.max_analysis_bases);
 
   MotionAnalysis r;
   r.neighbours.assign(s_count, {});
@@ -51,7 +66,7 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
     for (uint32_t s = 0; s < s_count; ++s) r.similarity[s].assign(r.neighbours[s].size(), 1.0);
     return r;
   }
-  Eigen::MatrixXd u = SpatialBases(y, pca, l);
+  Eigen::MatrixXd u = blocked ? BlockedSpatialBases(rows, aligned_rows, pca, l) : SpatialBases(y, pca, l);
   // Range of each eigenvector's coefficient a_j(k) = sigma_j v_kj over time.
   std::vector<double> range(static_cast<size_t>(l));
   for (int j = 0; j < l; ++j) {

@@ -17,6 +17,7 @@
 #include "codec/enc/enc_allocation.h"
 #include "codec/enc/enc_boundary.h"
 #include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_parts.h"
 #include "codec/enc/enc_quantize.h"
@@ -265,6 +266,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   else if (o.align == Alignment::kAffine) globals = {true};
   else globals = {false, true};
   say("scoring " + std::to_string(distinct.size()) + " decompositions");
+  ReturnFreedMemory();  // the analyses' part-sized leftovers, before the global frames
   std::vector<Layout> first(globals.size());
   std::vector<GlobalFrames> frames(globals.size());
   ParallelFor(globals.size(), o.threads, [&](size_t i) {
@@ -423,6 +425,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
           } catch (const Error&) {
             continue;  // maps of this part are singular once quantized: it keeps what it has
           }
+          own.y = Eigen::MatrixXd();  // the requantization below rebuilds every part's frames
           Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
           if (theirs.feasible && theirs.bits < best_bits) {
             best_bits = theirs.bits;
@@ -453,37 +456,57 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   // spends its error on its maps rather than on nothing.
   double noise_step = 0;
   int requantized = 0;
-  // Each part keeps its own frames (PartData::y) for fitting coefficients;
-  // the global frames, as large, are held only while parts are built from
-  // them, and rebuilt from the input when needed again.
+  // Each part keeps its own frames (PartData::y) for fitting coefficients.
+  // The global frames, as large, are held only while the parts without
+  // their own maps are cut from them, and rebuilt from the input when
+  // needed again; parts with their own maps are rebuilt from the input
+  // after that, so that at most the global frames and one set of part
+  // frames exist at a time.
   auto requantize = [&](double step) {
     say("requantizing maps and means");
     noise_step = step;
     ++requantized;
+    for (PartData& d : parts) d.y = Eigen::MatrixXd();  // every part is rebuilt below
     layout.frames.prepared.reset();
+    layout.frames.subspace.reset();
     if (!aligned && global_frames->y.size() == 0)
       global_frames = std::make_shared<Prepared>(Prepare(a, false, budget, false));
     if (aligned) {
       global_frames.reset();  // before the new frames exist: one copy at a time
-      auto requantized_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step));
-      if (subspace) {  // the same subspace, the requantized frames projected onto it
-        auto projected = std::make_shared<TimeSubspace>();
-        projected->v = subspace->v;
-        projected->v_sum = subspace->v_sum;
-        projected->z = requantized_frames->y * subspace->v;
-        subspace = std::move(projected);
-      }
-      global_frames = std::move(requantized_frames);
+      global_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step));
     }
-    ParallelFor(seg.part_count, o.threads, [&](size_t p) {
-      candidates[p] = BuildPart(a, *global_frames, subspace.get(), parts[p].own_alignment, parts[p].similarity, budget,
-                                noise_step, &parts[p]);
-    });
+    // The same subspace, the frames projected onto it: again when the maps
+    // changed them, and when the last requantization let the projection go.
+    if (subspace && (aligned || subspace->z.size() == 0)) {
+      auto projected = std::make_shared<TimeSubspace>();
+      projected->v = subspace->v;
+      projected->v_sum = subspace->v_sum;
+      subspace.reset();  // the old projection, before the new one exists
+      projected->z = global_frames->y * projected->v;
+      subspace = std::move(projected);
+    }
+    std::vector<size_t> cut, own;
+    for (size_t p = 0; p < parts.size(); ++p) (parts[p].own_alignment ? own : cut).push_back(p);
+    auto build = [&](const std::vector<size_t>& which) {
+      ParallelFor(which.size(), o.threads, [&](size_t i) {
+        const size_t p = which[i];
+        candidates[p] = BuildPart(a, *global_frames, subspace.get(), parts[p].own_alignment, parts[p].similarity,
+                                  budget, noise_step, &parts[p]);
+      });
+    };
+    build(cut);
     auto maps_only = std::make_shared<Prepared>();
     maps_only->alignment = global_frames->alignment;
     maps_only->mean = global_frames->mean;
     maps_only->amplification = global_frames->amplification;
     global_frames = std::move(maps_only);
+    if (subspace) {  // the projection served the parts just built; the basis serves the next requantization
+      auto basis_only = std::make_shared<TimeSubspace>();
+      basis_only->v = subspace->v;
+      basis_only->v_sum = subspace->v_sum;
+      subspace = std::move(basis_only);
+    }
+    build(own);  // from the input alone: own maps use neither global frames nor the subspace
   };
   requantize(alloc.delta);
   pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);

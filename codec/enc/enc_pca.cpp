@@ -100,17 +100,13 @@ constexpr Eigen::Index kPartialSolveSide = 128;
 
 }  // namespace
 
-GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors) {
-  const Eigen::Index m = y.cols(), rows = y.rows();
-  // The eigenproblem is solved on the smaller side: Y^T Y (M x M) for the
-  // usual tall data, Y Y^T when a part has fewer coordinates than frames.
-  // Accumulated in double: in float the small singular values lose digits
-  // (../shared/NOTES-deps.md measured 3 % on sigma_63).
-  const bool by_frames = m <= rows;
-  const Eigen::Index side = by_frames ? m : rows;
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(side, side);
-  if (by_frames) gram.selfadjointView<Eigen::Lower>().rankUpdate(y.transpose());
-  else gram.selfadjointView<Eigen::Lower>().rankUpdate(y);
+namespace {
+
+// The PCA of data whose Gram matrix over frames (lower triangle, M x M) is
+// given; `y` is needed only when the eigenproblem was solved on the other
+// side (by_frames false), to turn spatial vectors into time vectors.
+GramPca PcaOfGram(const Eigen::MatrixXd& gram, bool by_frames, const Eigen::MatrixXd* y, int max_vectors) {
+  const Eigen::Index side = gram.rows();
   GramPca pca;
   Eigen::MatrixXd vectors;
   const bool partial = max_vectors >= 0 && side >= kPartialSolveSide && 2 * Eigen::Index(max_vectors) <= side;
@@ -127,12 +123,49 @@ GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors) {
     pca.time = vectors;
   } else {
     // Time vectors from the spatial ones: v_j = Y^T u_j / sigma_j.
+    const Eigen::Index m = y->cols();
     const Eigen::Index usable = std::min<Eigen::Index>(pca.rank, columns);
     pca.time = Eigen::MatrixXd::Zero(m, columns);
-    pca.time.leftCols(usable) = y.transpose() * vectors.leftCols(usable);
+    pca.time.leftCols(usable) = y->transpose() * vectors.leftCols(usable);
     for (Eigen::Index j = 0; j < usable; ++j) pca.time.col(j) /= std::sqrt(pca.energy(j));
   }
   return pca;
+}
+
+}  // namespace
+
+GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors) {
+  const Eigen::Index m = y.cols(), rows = y.rows();
+  // The eigenproblem is solved on the smaller side: Y^T Y (M x M) for the
+  // usual tall data, Y Y^T when a part has fewer coordinates than frames.
+  // Accumulated in double: in float the small singular values lose digits
+  // (../shared/NOTES-deps.md measured 3 % on sigma_63).
+  const bool by_frames = m <= rows;
+  const Eigen::Index side = by_frames ? m : rows;
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(side, side);
+  if (by_frames) gram.selfadjointView<Eigen::Lower>().rankUpdate(y.transpose());
+  else gram.selfadjointView<Eigen::Lower>().rankUpdate(y);
+  return PcaOfGram(gram, by_frames, &y, max_vectors);
+}
+
+GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors) {
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(m, m), block;
+  for (Eigen::Index r = 0; r < rows; r += kRowBlock) {
+    blocks(r, std::min(kRowBlock, rows - r), &block);
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+  }
+  return PcaOfGram(gram, /*by_frames=*/true, nullptr, max_vectors);
+}
+
+Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k) {
+  Eigen::MatrixXd u(rows, k), block;
+  for (Eigen::Index r = 0; r < rows; r += kRowBlock) {
+    const Eigen::Index count = std::min(kRowBlock, rows - r);
+    blocks(r, count, &block);
+    u.middleRows(r, count) = block * pca.time.leftCols(k);
+  }
+  for (int j = 0; j < k; ++j) u.col(j) /= std::sqrt(pca.energy(j));
+  return u;
 }
 
 Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k) {
@@ -144,9 +177,16 @@ Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k
 bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out) {
   const Eigen::Index m = y.cols();
   if (m < kPartialSolveSide || y.rows() < m) return false;
-  Eigen::MatrixXd centred = y;
-  centred.colwise() -= y.rowwise().mean();
-  const GramPca pca = ComputeGramPca(centred, int(m / 2));
+  // The PCA of the row-centred frames, a block of rows at a time: a
+  // centred copy of the whole 3N x M matrix would double the encoder's
+  // peak memory on long windows of large meshes.
+  const GramPca pca = BlockedGramPca(
+      y.rows(), m,
+      [&y](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* block) {
+        *block = y.middleRows(first, count);
+        block->colwise() -= block->rowwise().mean();
+      },
+      int(m / 2));
   Eigen::Index j = pca.energy.size();
   double tail = 0;
   while (j > 0 && tail + std::max(0.0, pca.energy(j - 1)) <= floor) tail += std::max(0.0, pca.energy(--j));

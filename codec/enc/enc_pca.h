@@ -3,6 +3,7 @@
 // smaller one. Never a 3N x 3N matrix larger than M x M.
 #pragma once
 #include <Eigen/Core>
+#include <functional>
 
 namespace mpca::enc {
 
@@ -22,6 +23,17 @@ GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors = -1);
 
 // The first k spatial bases U_k = Y V_k diag(1/sigma), 3N x k, unit columns.
 Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k);
+
+// Data made a block of rows at a time, for matrices too large to hold
+// beside the encoder's other copies: writes rows [first, first + count)
+// of a rows x M matrix into *out (resized to count x M).
+using RowBlocks = std::function<void(Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* out)>;
+constexpr Eigen::Index kRowBlock = 3 * 1365;  // whole vertices, about 16 MB a block at 400 frames
+
+// ComputeGramPca of such data (M <= rows: the Gram matrix over frames),
+// accumulated block by block; SpatialBases of it, block by block.
+GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors = -1);
+Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k);
 
 // The time subspace that holds nearly all of a sequence's motion, shared by
 // the parts cut from it: a part's PCA is then solved on J x J instead of

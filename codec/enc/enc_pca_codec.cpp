@@ -261,9 +261,21 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   }
   std::sort(plans.begin(), plans.end(),
             [](const SinglePassPlan& x, const SinglePassPlan& y) { return x.estimated_bits < y.estimated_bits; });
+  // A plan outside the margin is encoded only if the best one misses the
+  // target: its frames (3N x M) are let go now and planned again then (the
+  // same plan: it is a function of the input).
+  std::vector<bool> replan(plans.size(), false);
+  for (size_t i = 1; i < plans.size(); ++i)
+    if (plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits) {
+      replan[i] = true;
+      SinglePassPlan dropped;
+      dropped.aligned = plans[i].aligned;
+      plans[i] = std::move(dropped);
+    }
   Encoded best;
   for (size_t i = 0; i < plans.size(); ++i) {
-    if (i > 0 && plans[i].estimated_bits > kConfirmMargin * plans[0].estimated_bits && best.result.target_met) break;
+    if (replan[i] && best.result.target_met) break;
+    if (replan[i]) plans[i] = Plan(a, o, plans[i].aligned, budget);
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }

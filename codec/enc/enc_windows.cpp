@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_stream.h"
 #include "format/byte_writer.h"
 #include "format/container_reader.h"
@@ -77,6 +78,7 @@ EncodeResult EncodeWindows(uint32_t frames, const FrameSlicer& slice, const Enco
   uint32_t first = 0;
   const auto start = std::chrono::steady_clock::now();
   for (size_t w = 0; w < lengths.size(); ++w) {
+    if (w > 0) ReturnFreedMemory();  // the last window's leftovers
     if (o.progress) {
       // Windows done / total, and the time left at the pace so far (frames
       // done, since the last window may be shorter).
