@@ -129,6 +129,32 @@ TEST(Segmentation, SharedAnalysesGiveTheSameDecompositions) {
     }
 }
 
+TEST(Segmentation, BlockedAnalysisMatchesTheWholeMatrixOne) {
+  // Large subsets are analysed a block of rows at a time (no whole aligned
+  // copy of the frames). The whole-matrix analysis is the reference: a
+  // mesh spanning several blocks, blocks small enough that every subset
+  // of the third pass is blocked too, with the last block shorter.
+  const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {32, 40, 30.0});
+  ASSERT_GT(a.vertex_count, 1000u);
+  const enc::MeshGraph g = enc::BuildWeldedGraph(a);
+  enc::MotionOptions whole, blocked;
+  whole.analysis_block_rows = 0;
+  blocked.analysis_block_rows = 3 * 97;
+  ASSERT_NE(3 * g.group_count() % blocked.analysis_block_rows, 0u);
+  const enc::Segmentation w = enc::Segment(a, g, whole, 3);
+  const enc::Segmentation b = enc::Segment(a, g, blocked, 3);
+  EXPECT_GT(w.part_count, 1u);
+  EXPECT_EQ(b.part_of_group, w.part_of_group);
+  ASSERT_EQ(b.analysis.similarity.size(), w.analysis.similarity.size());
+  ASSERT_EQ(b.complexity.size(), w.complexity.size());
+  for (size_t s = 0; s < w.complexity.size(); ++s) EXPECT_NEAR(b.complexity[s], w.complexity[s], 1e-9) << s;
+  for (size_t s = 0; s < w.analysis.similarity.size(); ++s) {
+    ASSERT_EQ(b.analysis.similarity[s].size(), w.analysis.similarity[s].size()) << s;
+    for (size_t e = 0; e < w.analysis.similarity[s].size(); ++e)
+      EXPECT_NEAR(b.analysis.similarity[s][e], w.analysis.similarity[s][e], 1e-9) << s << " " << e;
+  }
+}
+
 TEST(Segmentation, WeldingJoinsSplitVertices) {
   Animation a = test::SmallCreature();
   // Split vertex 0 into a duplicate that faces use instead of the original.

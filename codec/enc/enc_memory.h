@@ -4,6 +4,7 @@
 // phase stay resident and the next phase's peak stacks on them.
 #pragma once
 
+#include <cstdlib>  // defines __GLIBC__ where it applies, before the test below
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif

@@ -44,10 +44,11 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
   // Large subsets (3N x M beside the encoder's other copies) a block of
   // rows at a time; smaller ones whole, as the Gram matrix on the smaller
   // side needs (and as their files were made before).
-  const bool blocked = rows > kRowBlock && m <= rows;
+  const Eigen::Index block_rows = 3 * (Eigen::Index(o.analysis_block_rows) / 3);
+  const bool blocked = block_rows > 0 && rows > block_rows && m <= rows;
   Eigen::MatrixXd y;
   if (!blocked) aligned_rows(0, rows, &y);
-  GramPca pca = blocked ? BlockedGramPca(rows, m, aligned_rows, o.max_analysis_bases)
+  GramPca pca = blocked ? BlockedGramPca(rows, m, aligned_rows, o.max_analysis_bases, block_rows)
                         : ComputeGramPca(y, o.max_analysis_bases);
 
   MotionAnalysis r;
@@ -66,7 +67,7 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
     for (uint32_t s = 0; s < s_count; ++s) r.similarity[s].assign(r.neighbours[s].size(), 1.0);
     return r;
   }
-  Eigen::MatrixXd u = blocked ? BlockedSpatialBases(rows, aligned_rows, pca, l) : SpatialBases(y, pca, l);
+  Eigen::MatrixXd u = blocked ? BlockedSpatialBases(rows, aligned_rows, pca, l, block_rows) : SpatialBases(y, pca, l);
   // Range of each eigenvector's coefficient a_j(k) = sigma_j v_kj over time.
   std::vector<double> range(static_cast<size_t>(l));
   for (int j = 0; j < l; ++j) {

@@ -28,6 +28,10 @@ struct MotionOptions {
   double merge_threshold = 0.5;        // fragments join the most similar neighbour above this
   double min_part_fraction = 0.05;    // parts under this share of the vertices are fragments (codec; mpca-seg uses 0.02)
   double split_fraction = 0.3;         // third pass: parts over this share are decomposed again
+  // Subsets with more coordinates than this are analysed this many rows
+  // at a time (memory: no whole 3N x M copy); 0: always whole. The result
+  // differs by rounding only; tests compare the two.
+  long analysis_block_rows = 3 * 1365;
 };
 
 struct MotionAnalysis {

@@ -131,6 +131,8 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   d->mean = RemoveMean(d->y, share, noise_step);
   const int wanted = whole_mesh ? -1 : kMaxPartComponents;
   const bool projected = subspace && !own_alignment;  // own maps move the part out of the clip's subspace
+  if (projected && subspace->z.rows() != global.y.rows())
+    throw std::logic_error("BuildPart: the subspace has no projection of these frames");
   if (projected) {
     // The part's rows of the projected global frames, less its quantized
     // mean (a constant per row, which projects onto V^T 1).
@@ -326,6 +328,12 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // values: they are a function of the input).
   frames.clear();
   smoothed_layout.frames.prepared.reset();
+  if (smoothed_layout.frames.subspace) {  // the projection too: its requantization projects again
+    auto basis_only = std::make_shared<TimeSubspace>();
+    basis_only->v = smoothed_layout.frames.subspace->v;
+    basis_only->v_sum = smoothed_layout.frames.subspace->v_sum;
+    smoothed_layout.frames.subspace = std::move(basis_only);
+  }
   try {
     // Within 5 % by estimate the smoothed file is made and compared.
     const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;

@@ -148,19 +148,21 @@ GramPca ComputeGramPca(const Eigen::MatrixXd& y, int max_vectors) {
   return PcaOfGram(gram, by_frames, &y, max_vectors);
 }
 
-GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors) {
+GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors,
+                       Eigen::Index block_rows) {
   Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(m, m), block;
-  for (Eigen::Index r = 0; r < rows; r += kRowBlock) {
-    blocks(r, std::min(kRowBlock, rows - r), &block);
+  for (Eigen::Index r = 0; r < rows; r += block_rows) {
+    blocks(r, std::min(block_rows, rows - r), &block);
     gram.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
   }
   return PcaOfGram(gram, /*by_frames=*/true, nullptr, max_vectors);
 }
 
-Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k) {
+Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k,
+                                    Eigen::Index block_rows) {
   Eigen::MatrixXd u(rows, k), block;
-  for (Eigen::Index r = 0; r < rows; r += kRowBlock) {
-    const Eigen::Index count = std::min(kRowBlock, rows - r);
+  for (Eigen::Index r = 0; r < rows; r += block_rows) {
+    const Eigen::Index count = std::min(block_rows, rows - r);
     blocks(r, count, &block);
     u.middleRows(r, count) = block * pca.time.leftCols(k);
   }

@@ -28,12 +28,16 @@ Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k
 // beside the encoder's other copies: writes rows [first, first + count)
 // of a rows x M matrix into *out (resized to count x M).
 using RowBlocks = std::function<void(Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* out)>;
-constexpr Eigen::Index kRowBlock = 3 * 1365;  // whole vertices, about 16 MB a block at 400 frames
+constexpr Eigen::Index kRowBlock = 3 * 1365;  // whole vertices, about 13 MB a block at 400 frames
 
 // ComputeGramPca of such data (M <= rows: the Gram matrix over frames),
-// accumulated block by block; SpatialBases of it, block by block.
-GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors = -1);
-Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k);
+// accumulated `block_rows` (a multiple of 3) at a time; SpatialBases of it,
+// block by block. The same results as the whole-matrix functions up to
+// rounding: the sums are grouped differently.
+GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& blocks, int max_vectors = -1,
+                       Eigen::Index block_rows = kRowBlock);
+Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k,
+                                    Eigen::Index block_rows = kRowBlock);
 
 // The time subspace that holds nearly all of a sequence's motion, shared by
 // the parts cut from it: a part's PCA is then solved on J x J instead of
@@ -43,7 +47,10 @@ Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, 
 struct TimeSubspace {
   Eigen::MatrixXd v;      // M x J, orthonormal; the constant direction included
   Eigen::VectorXd v_sum;  // V^T 1: where a constant row (a part's mean) projects
-  Eigen::MatrixXd z;      // Y V for the data rows it was last projected from, 3N x J
+  // Y V for the data rows it was last projected from, 3N x J; empty in
+  // the basis-only copy the encoder keeps between requantizations (only
+  // v and v_sum are read then; the projection is made again when needed).
+  Eigen::MatrixXd z;
 };
 
 // The leading time vectors of y's (row-centred) PCA whose discarded energy

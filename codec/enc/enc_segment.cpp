@@ -157,7 +157,7 @@ MotionAnalysis AnalysisCache::Analyse(const Animation& a, const MeshGraph& g, co
     for (uint32_t x = 0; x < g.group_count(); ++x) subset.push_back(x);
   const double thresholds[4] = {o.complexity_threshold, o.correlation_threshold, o.epsilon, o.analysis_energy};
   auto same = [&](const Entry& e) {
-    return e.subset == subset && e.max_bases == o.max_analysis_bases &&
+    return e.subset == subset && e.max_bases == o.max_analysis_bases && e.block_rows == o.analysis_block_rows &&
            std::equal(std::begin(thresholds), std::end(thresholds), std::begin(e.thresholds));
   };
   std::unique_lock<std::mutex> lock(mutex_);
@@ -169,7 +169,7 @@ MotionAnalysis AnalysisCache::Analyse(const Animation& a, const MeshGraph& g, co
     }
   std::promise<MotionAnalysis> promise;
   entries_.push_back({subset, {thresholds[0], thresholds[1], thresholds[2], thresholds[3]}, o.max_analysis_bases,
-                      promise.get_future().share()});
+                      o.analysis_block_rows, promise.get_future().share()});
   lock.unlock();
   try {
     MotionAnalysis analysis = AnalyseMotion(a, g, subset, diagonal, o);
