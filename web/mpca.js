@@ -1147,7 +1147,17 @@ async function attachKernel(dec, module) {
   const total = reserve + bytes;
   if (total > 0xffff0000) return; // past wasm32's reach: stay on the JS path
   const memory = new WebAssembly.Memory({ initial: Math.ceil(total / 65536) });
-  const instance = await WebAssembly.instantiate(module, { env: { memory } });
+  // Synchronous where allowed (Node, workers): in Node 20 an awaited
+  // WebAssembly.instantiate of the compiled module now and then never
+  // settled (web/test/topology.test.mjs stalled, idle, inside this call in
+  // about 1 run of 8; 0 of 40 since). Browsers that refuse a synchronous
+  // instance on their main thread get the asynchronous form.
+  let instance;
+  try {
+    instance = new WebAssembly.Instance(module, { env: { memory } });
+  } catch {
+    instance = await WebAssembly.instantiate(module, { env: { memory } });
+  }
   const base = align16(instance.exports.__heap_base.value);
   if (base > reserve) return;
   const f32 = new Float32Array(memory.buffer);
