@@ -95,6 +95,15 @@ struct GlobalFrames {
 // counted as error in every estimate, so choices made through it stay honest.
 constexpr double kSubspaceShare = 0.02;
 
+// A copy of the subspace's basis without the projection z (3N x J), for
+// holding between requantizations; ProjectedOnto makes the projection again.
+std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s) {
+  auto basis = std::make_shared<TimeSubspace>();
+  basis->v = s.v;
+  basis->v_sum = s.v_sum;
+  return basis;
+}
+
 GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o) {
   GlobalFrames g;
   auto prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false));
@@ -328,12 +337,8 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // values: they are a function of the input).
   frames.clear();
   smoothed_layout.frames.prepared.reset();
-  if (smoothed_layout.frames.subspace) {  // the projection too: its requantization projects again
-    auto basis_only = std::make_shared<TimeSubspace>();
-    basis_only->v = smoothed_layout.frames.subspace->v;
-    basis_only->v_sum = smoothed_layout.frames.subspace->v_sum;
-    smoothed_layout.frames.subspace = std::move(basis_only);
-  }
+  if (smoothed_layout.frames.subspace)  // the projection too: its requantization projects again
+    smoothed_layout.frames.subspace = BasisOnly(*smoothed_layout.frames.subspace);
   try {
     // Within 5 % by estimate the smoothed file is made and compared.
     const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;
@@ -486,9 +491,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     // The same subspace, the frames projected onto it: again when the maps
     // changed them, and when the last requantization let the projection go.
     if (subspace && (aligned || subspace->z.size() == 0)) {
-      auto projected = std::make_shared<TimeSubspace>();
-      projected->v = subspace->v;
-      projected->v_sum = subspace->v_sum;
+      std::shared_ptr<TimeSubspace> projected = BasisOnly(*subspace);
       subspace.reset();  // the old projection, before the new one exists
       projected->z = global_frames->y * projected->v;
       subspace = std::move(projected);
@@ -508,12 +511,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     maps_only->mean = global_frames->mean;
     maps_only->amplification = global_frames->amplification;
     global_frames = std::move(maps_only);
-    if (subspace) {  // the projection served the parts just built; the basis serves the next requantization
-      auto basis_only = std::make_shared<TimeSubspace>();
-      basis_only->v = subspace->v;
-      basis_only->v_sum = subspace->v_sum;
-      subspace = std::move(basis_only);
-    }
+    if (subspace) subspace = BasisOnly(*subspace);  // the projection served the parts just built
     build(own);  // from the input alone: own maps use neither global frames nor the subspace
   };
   requantize(alloc.delta);
