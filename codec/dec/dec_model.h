@@ -33,6 +33,13 @@ struct Part {
   uint32_t shared_count = 0;         // vertices this part shares with another
   uint32_t* vertices = nullptr;      // input vertex ids, distinct; nullptr = all, in order
   float* weights = nullptr;          // blend weights normalised per vertex; nullptr = 1
+  // With `vertices`, how the blend writes each entry (same bits as adding
+  // into a zeroed output, without the zeroing pass or the read of it):
+  //   0       a later part of the vertex: out += w x;
+  //   1       the vertex's first part: out = 0 + w x;
+  //   1 + L   first part and weight 1, and so are the next L - 1 entries,
+  //           whose ids follow this one's: out[v .. v + L) = 0 + x, a copy.
+  uint32_t* write = nullptr;
   float* mean = nullptr;
   float* bases = nullptr;            // 3n * k floats, laid out by BasisIndex
   float* coefficients = nullptr;

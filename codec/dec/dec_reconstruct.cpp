@@ -42,6 +42,24 @@ MPCA_SUM_LANES_AS_VECTORS void PartBlock(const Part& part, uint32_t frame, uint3
   constexpr uint32_t kLanes = kBasisLanes;
   const uint64_t first = 3 * uint64_t(begin);
   uint32_t i = 0;
+  // Two chunks at a time: eight independent sums of four lanes hide the
+  // latency of the adds, which four alone do not (measured, BM_DecodeFrame).
+  for (; i + 2 * kLanes <= len; i += 2 * kLanes) {
+    const float* e = part.bases + BasisIndex(n, k, 0, first + i);
+    const float* f = e + uint64_t(kLanes) * k;  // the next chunk's bases
+    float sum[2 * kLanes];
+#pragma GCC unroll 32
+    for (uint32_t t = 0; t < 2 * kLanes; ++t) sum[t] = mean[i + t];
+    for (uint32_t j = 0; j < k; ++j, e += kLanes, f += kLanes) {
+      const float w = c[j];
+#pragma GCC unroll 16
+      for (uint32_t t = 0; t < kLanes; ++t) sum[t] += w * e[t];
+#pragma GCC unroll 16
+      for (uint32_t t = 0; t < kLanes; ++t) sum[kLanes + t] += w * f[t];
+    }
+#pragma GCC unroll 32
+    for (uint32_t t = 0; t < 2 * kLanes; ++t) block[i + t] = sum[t];
+  }
   for (; i + kLanes <= len; i += kLanes) {
     const float* e = part.bases + BasisIndex(n, k, 0, first + i);
     float sum[kLanes];
@@ -84,11 +102,65 @@ void ApplyBlock(const float* __restrict map, float* __restrict block, uint32_t c
   }
 }
 
+// How a part's positions reach the output.
+enum class Write {
+  kStore,       // the part covers every vertex alone: positions are stored
+  kBlend,       // out_v = sum_p w_pv p_pv: a vertex's first part stores 0 + w p, later ones add
+  kAccumulate,  // adds scale * w p into whatever out holds (the second window of a boundary blend)
+};
+
+// Weighted positions of a block of part vertices into the output.
+template <Write mode>
+void ScatterBlock(const Part& part, uint32_t begin, uint32_t count, const float* block, float scale,
+                  float* out, size_t stride) {
+  const uint32_t* vertices = part.vertices + begin;
+  const float* weights = part.weights + begin;
+  const uint32_t* write = part.write + begin;
+  for (uint32_t i = 0; i < count;) {
+    const float* x = block + 3 * i;
+    float* p = out + uint64_t(vertices[i]) * stride;
+    if (mode == Write::kBlend && write[i] > 1) {
+      // A run of copies, cut at the block's end. 0 + x, not x: the sum as
+      // if the output had been zeroed, so a -0 still comes out +0.
+      const uint32_t run = write[i] - 1 < count - i ? write[i] - 1 : count - i;
+      if (stride == 3) {
+        for (uint32_t t = 0; t < 3 * run; ++t) p[t] = 0.0f + x[t];
+      } else {
+        for (uint32_t r = 0; r < run; ++r, p += stride)
+          p[0] = 0.0f + x[3 * r], p[1] = 0.0f + x[3 * r + 1], p[2] = 0.0f + x[3 * r + 2];
+      }
+      i += run;
+      continue;
+    }
+    if (mode == Write::kBlend) {
+      const float w = weights[i];
+      if (write[i]) {
+        p[0] = 0.0f + w * x[0]; p[1] = 0.0f + w * x[1]; p[2] = 0.0f + w * x[2];
+      } else {
+        p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
+      }
+    } else {
+      const float w = weights[i] * scale;
+      p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
+    }
+    ++i;
+  }
+}
+
+// The same for a part of every vertex in order (no table: weight 1).
+void AccumulateAll(uint32_t begin, uint32_t count, const float* block, float scale, float* out, size_t stride) {
+  for (uint32_t i = 0; i < count; ++i) {
+    const float* x = block + 3 * i;
+    float* p = out + uint64_t(begin + i) * stride;
+    const float w = 1.0f * scale;
+    p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
+  }
+}
+
 // Reconstructs `part` at (1 - alpha) * frame0 + alpha * frame1 (frame1 is
-// not read when alpha == 0); with `blend`, adds weight * position into out
-// (which the caller zeroed), scaled by `scale`, otherwise stores positions.
+// not read when alpha == 0) into out, as `mode` says.
 void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t frame1,
-                     float alpha, bool blend, float scale, float* out, size_t stride) {
+                     float alpha, Write mode, float scale, float* out, size_t stride) {
   float block[3 * kBlock], second[3 * kBlock];
   const float* map0 = MapOf(m, part, frame0);
   const float* map1 = MapOf(m, part, frame1);
@@ -101,37 +173,34 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
       if (map1) ApplyBlock(map1, second, count);
       for (uint32_t i = 0; i < 3 * count; ++i) block[i] += alpha * (second[i] - block[i]);
     }
-    if (!blend && stride == 3) {  // one part, packed output: the block is the output
-      std::memcpy(out + 3 * uint64_t(begin), block, 3 * count * sizeof(float));
-      continue;
-    }
-    for (uint32_t i = 0; i < count; ++i) {
-      const float* x = block + 3 * i;
-      const uint32_t v = part.vertices ? part.vertices[begin + i] : begin + i;
-      float* p = out + uint64_t(v) * stride;
-      if (blend) {
-        const float w = (part.weights ? part.weights[begin + i] : 1.0f) * scale;
-        p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
-      } else {
-        p[0] = x[0]; p[1] = x[1]; p[2] = x[2];
+    if (mode == Write::kStore) {
+      if (stride == 3) {  // packed output: the block is the output
+        std::memcpy(out + 3 * uint64_t(begin), block, 3 * count * sizeof(float));
+        continue;
       }
+      for (uint32_t i = 0; i < count; ++i) {
+        float* p = out + uint64_t(begin + i) * stride;
+        p[0] = block[3 * i]; p[1] = block[3 * i + 1]; p[2] = block[3 * i + 2];
+      }
+    } else if (mode == Write::kBlend) {
+      // A constant stride lets the compiler fold the address arithmetic.
+      if (stride == 3) ScatterBlock<Write::kBlend>(part, begin, count, block, scale, out, 3);
+      else ScatterBlock<Write::kBlend>(part, begin, count, block, scale, out, stride);
+    } else if (part.vertices) {
+      ScatterBlock<Write::kAccumulate>(part, begin, count, block, scale, out, stride);
+    } else {
+      AccumulateAll(begin, count, block, scale, out, stride);
     }
   }
 }
 
-// One version 1 or 2 model (a whole file, or a version 3 window).
+// One version 1 or 2 model (a whole file, or a version 3 window). Every
+// vertex is in some part (the part table is refused otherwise), so the
+// blend writes every output vertex.
 void ReconstructModel(const Model& m, uint32_t frame0, uint32_t frame1, float alpha, float* out, size_t stride) {
-  const bool blend = !(m.part_count == 1 && m.parts[0].vertices == nullptr);
-  if (blend && stride == 3) {
-    std::memset(out, 0, 3 * sizeof(float) * m.vertex_count);
-  } else if (blend) {
-    for (uint32_t v = 0; v < m.vertex_count; ++v) {
-      float* p = out + uint64_t(v) * stride;
-      p[0] = p[1] = p[2] = 0.0f;
-    }
-  }
+  const Write mode = m.part_count == 1 && m.parts[0].vertices == nullptr ? Write::kStore : Write::kBlend;
   for (uint32_t p = 0; p < m.part_count; ++p)
-    ReconstructPart(m, m.parts[p], frame0, frame1, alpha, blend, 1.0f, out, stride);
+    ReconstructPart(m, m.parts[p], frame0, frame1, alpha, mode, 1.0f, out, stride);
 }
 
 }  // namespace
@@ -151,7 +220,7 @@ void ReconstructBetween(const Model& m, uint32_t frame0, uint32_t frame1, float 
     p[0] *= keep; p[1] *= keep; p[2] *= keep;
   }
   for (uint32_t p = 0; p < window1.part_count; ++p)
-    ReconstructPart(window1, window1.parts[p], local1, local1, 0.0f, true, alpha, out, stride);
+    ReconstructPart(window1, window1.parts[p], local1, local1, 0.0f, Write::kAccumulate, alpha, out, stride);
 }
 
 void ReconstructFrame(const Model& m, uint32_t frame, float* out, size_t stride) {

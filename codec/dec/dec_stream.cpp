@@ -133,15 +133,25 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   }
   for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v)
     if (!(total[v] > 0)) s = MPCA_ERROR_MALFORMED;
-  // Normalise, and count vertices that belong to more than one part.
-  if (s == MPCA_OK) {
-    for (uint32_t p = 0; p < count; ++p) {
-      Part& part = m->parts[p];
-      for (uint32_t i = 0; i < part.vertex_count; ++i) {
-        const uint32_t v = part.vertices[i];
-        if (part.weights[i] < total[v]) ++part.shared_count;
-        part.weights[i] /= total[v];
-      }
+  // Normalise, count vertices that belong to more than one part, and mark
+  // how each entry is written (Part::write; seen[v] is now 1 until written).
+  for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v) seen[v] = 1;
+  for (uint32_t p = 0; s == MPCA_OK && p < count; ++p) {
+    Part& part = m->parts[p];
+    if (!(part.write = memory.Array<uint32_t>(part.vertex_count))) { s = memory.status(); break; }
+    for (uint32_t i = 0; i < part.vertex_count; ++i) {
+      const uint32_t v = part.vertices[i];
+      if (part.weights[i] < total[v]) ++part.shared_count;
+      part.weights[i] /= total[v];
+      part.write[i] = seen[v];
+      seen[v] = 0;
+    }
+    // Runs of copies, counted from the back: entry i continues entry i + 1's.
+    for (uint32_t i = part.vertex_count; i-- > 0;) {
+      if (part.write[i] == 0 || part.weights[i] != 1.0f) continue;
+      const bool next = i + 1 < part.vertex_count && part.write[i + 1] > 1 &&
+                        part.vertices[i + 1] == part.vertices[i] + 1;
+      part.write[i] = next ? part.write[i + 1] + 1 : 2;
     }
   }
   memory.Free(ids);
@@ -377,8 +387,10 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     if (identity) {
       memory.Free(only.vertices);
       memory.Free(only.weights);
+      memory.Free(only.write);
       only.vertices = nullptr;
       only.weights = nullptr;
+      only.write = nullptr;
     }
   } else {
     if (!(m->parts = memory.Array<Part>(1))) return memory.status();
@@ -449,6 +461,7 @@ void FreeModel(Memory& memory, Model* m) {
   for (uint32_t p = 0; m->parts && p < m->part_count; ++p) {
     Part& part = m->parts[p];
     for (void* array : {static_cast<void*>(part.vertices), static_cast<void*>(part.weights),
+                        static_cast<void*>(part.write),
                         static_cast<void*>(part.mean), static_cast<void*>(part.bases),
                         static_cast<void*>(part.coefficients), static_cast<void*>(part.alignment)})
       memory.Free(array);
