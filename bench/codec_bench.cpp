@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "codec/enc/enc_segment.h"
 #include "codec/enc/encoder.h"
 #include "corpus/generator.h"
+#include "io/file_util.h"
 #include "io/input.h"
 #include "mpca/mpca.h"
 
@@ -33,8 +35,17 @@ const mpca::Animation& Input() {
   return a;
 }
 
+// MPCA_BENCH_FILE names an encoded file for the decode and roofline
+// benchmarks instead (bench/speed_table.py passes the large-character
+// stand-in this way, whose encode would dominate the run).
+const char* BenchFile() {
+  const char* path = std::getenv("MPCA_BENCH_FILE");
+  return path && *path ? path : nullptr;
+}
+
 const std::vector<uint8_t>& Encoded() {
-  static const std::vector<uint8_t> bytes = mpca::Encode(Input(), {}).bytes;
+  static const std::vector<uint8_t> bytes =
+      BenchFile() ? mpca::io::ReadFileBytes(BenchFile()) : mpca::Encode(Input(), {}).bytes;
   return bytes;
 }
 
@@ -276,7 +287,9 @@ void BM_RooflineReadFrameSet(benchmark::State& state) {
 BENCHMARK(BM_RooflineReadFrameSet);
 
 void BM_RooflineWriteSequence(benchmark::State& state) {
-  const size_t floats = size_t(Input().vertex_count) * 3 * Input().frame_count;
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  const size_t floats = size_t(file.info.vertex_count) * 3 * file.info.frame_count;
   std::vector<float> out(floats);
   float value = 0;
   for (auto _ : state) {
@@ -303,7 +316,9 @@ void BM_RooflineMultiplyAdd(benchmark::State& state) {
 BENCHMARK(BM_RooflineMultiplyAdd);
 
 void BM_RooflineMemcpy(benchmark::State& state) {
-  const size_t bytes = size_t(Input().vertex_count) * 12;
+  OpenFile file = Open(state);
+  if (!file.decoder) return;
+  const size_t bytes = size_t(file.info.vertex_count) * 12;
   std::vector<char> from(bytes, 1), to(bytes);
   for (auto _ : state) {
     std::memcpy(to.data(), from.data(), bytes);

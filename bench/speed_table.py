@@ -9,12 +9,15 @@ about ±20 % between runs).
 
     python3 bench/speed_table.py build            # needs build/bench/mpca_bench
     python3 bench/speed_table.py build --no-write # print only
+    python3 bench/speed_table.py build --no-large # without the large-character stand-in (its encode takes minutes)
 Only the Python standard library is used.
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import ROOT, replace_section  # noqa: E402
@@ -85,17 +88,19 @@ def roofline(median, counters):
             "(portable code, no -march)." % (read_bw / 1e9, write_bw / 1e9, rate / 1e9)]
 
 
-def main():
-    build = sys.argv[1] if len(sys.argv) > 1 else "build"
-    write = "--no-write" not in sys.argv
-    bench = os.path.join(build, "bench", "mpca_bench")
-    names = "|".join(n for n, _ in ROWS)
+# Decode and roofline rows measured again on the large-character stand-in
+# (issue 12: the decoder's bound holds on chickenCrossing and on it).
+LARGE_ROWS = ["BM_DecodeFrame", "BM_DecodeSequence", "BM_RooflineReadFrameSet", "BM_RooflineWriteSequence",
+              "BM_RooflineMultiplyAdd"]
+
+
+def run_bench(bench, names, env=None):
+    """One run of the benchmarks named: medians (seconds), counters, context."""
     cmd = [bench, "--benchmark_format=json", "--benchmark_repetitions=3",
-           "--benchmark_report_aggregates_only=true", "--benchmark_filter=^(%s)(/min_time:.*)?$" % names]
-    r = subprocess.run(cmd, capture_output=True, text=True)
+           "--benchmark_report_aggregates_only=true", "--benchmark_filter=^(%s)(/min_time:.*)?$" % "|".join(names)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if r.returncode != 0:
-        print(r.stderr, file=sys.stderr)
-        return 1
+        raise RuntimeError(r.stderr)
     report = json.loads(r.stdout)
     median = {}
     counters = {}
@@ -107,22 +112,68 @@ def main():
         counters[name] = {k: v for k, v in b.items()
                           if k in ("K", "parts", "bytes", "frames", "bytes_touched", "madds", "madds/s",
                                    "vertices/s", "bytes_per_second")}
-    ctx = report["context"]
+    return median, counters, report["context"]
+
+
+def rows_of(names, what, median, counters):
+    lines = ["| benchmark | what | time | counters |", "|---|---|---:|---|"]
+    for name in names:
+        if name not in median:
+            continue
+        extra = ", ".join("%s %s" % (k, ("%.3g" % v) if isinstance(v, float) else v) for k, v in counters[name].items())
+        lines.append("| %s | %s | %s | %s |" % (name, what[name], pretty(median[name]), extra))
+    return lines
+
+
+def large_stand_in(build):
+    """The stand-in's decode against its own roofline: generated and encoded
+    with the default options here (the encode takes minutes), then decoded
+    through MPCA_BENCH_FILE."""
+    work = tempfile.mkdtemp(prefix="mpca-speed-table-")
+    try:
+        pc2, mpca = os.path.join(work, "biped-large.pc2"), os.path.join(work, "biped-large.mpca")
+        subprocess.run([os.path.join(build, "mpca-gen"), "--kind", "biped", "--resolution", "130", "--frames",
+                        "1047", "-o", pc2, "-f"], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([os.path.join(build, "mpca-enc"), pc2, "-o", mpca, "-f", "-q"], check=True)
+        os.remove(pc2)
+        env = dict(os.environ, MPCA_BENCH_FILE=mpca)
+        return run_bench(os.path.join(build, "bench", "mpca_bench"), LARGE_ROWS, env)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def main():
+    build = sys.argv[1] if len(sys.argv) > 1 else "build"
+    write = "--no-write" not in sys.argv
+    bench = os.path.join(build, "bench", "mpca_bench")
+    what = dict(ROWS)
+    try:
+        median, counters, ctx = run_bench(bench, [n for n, _ in ROWS])
+    except RuntimeError as e:
+        print(e, file=sys.stderr)
+        return 1
     lines = ["Run: %s, %d CPUs at %s MHz, median of 3 repetitions; input %s." % (
         ctx.get("date", "?"), ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"),
         "chickenCrossing (3030 vertices × 400 frames)" if os.path.isdir(
             os.path.join(os.path.dirname(ROOT), "shared", "corpus", "chickenCrossing")) else "the generated creature"),
-        "", "| benchmark | what | time | counters |", "|---|---|---:|---|"]
-    for name, what in ROWS:
-        if name not in median:
-            continue
-        extra = ", ".join("%s %s" % (k, ("%.3g" % v) if isinstance(v, float) else v) for k, v in counters[name].items())
-        lines.append("| %s | %s | %s | %s |" % (name, what, pretty(median[name]), extra))
+        ""]
+    lines += rows_of([n for n, _ in ROWS], what, median, counters)
     lines += ["", "| ratio (same run) | value |", "|---|---:|"]
-    for num, den, what in RATIOS:
+    for num, den, text in RATIOS:
         if num in median and den in median:
-            lines.append("| %s | %.2f |" % (what, median[num] / median[den]))
+            lines.append("| %s | %.2f |" % (text, median[num] / median[den]))
     lines += roofline(median, counters)
+    if "--no-large" not in sys.argv:
+        try:
+            large, large_counters, _ = large_stand_in(build)
+        except (RuntimeError, subprocess.CalledProcessError) as e:
+            print(e, file=sys.stderr)
+            return 1
+        lines += ["", "Large-character stand-in (generated biped, 33 802 vertices × 1047 frames, default encode), "
+                  "the same binary right after; a frame's work is counted from the parts of the file's first "
+                  "time window (the C API's view of a windowed file):", ""]
+        lines += rows_of(LARGE_ROWS, what, large, large_counters)
+        lines += roofline(large, large_counters)
     table = "\n".join(lines)
     print(table)
     if write:
