@@ -76,14 +76,21 @@ def roofline(median, counters):
     frames = counters["BM_DecodeSequence"]["frames"]
     bytes_touched, madds = frame["bytes_touched"], frame["madds"]
     out_bytes = median["BM_RooflineWriteSequence"] * write_bw / frames  # one frame's output bytes
-    one = max(bytes_touched / read_bw, madds / rate)
-    seq = max(frames * (bytes_touched - out_bytes) / read_bw + frames * out_bytes / write_bw, frames * madds / rate)
-    return ["", "| roofline (same run) | bound | decoder | decoder / bound |", "|---|---:|---:|---:|",
-            "| one frame: %.3g MB touched, %.3g M multiply-adds | %s | %s | %.2f |" % (
+    one_bw = bytes_touched / read_bw
+    seq_bw = frames * (bytes_touched - out_bytes) / read_bw + frames * out_bytes / write_bw
+    one = max(one_bw, madds / rate)
+    seq = max(seq_bw, frames * madds / rate)
+    # The multiply-add rate is portable code's (SSE2 here); a kernel with
+    # this machine's FMA and wider vectors would leave the bandwidth bound
+    # alone, so that ratio is reported beside it.
+    return ["", "| roofline (same run) | bound | decoder | decoder / bound | bandwidth bound alone | decoder / it |",
+            "|---|---:|---:|---:|---:|---:|",
+            "| one frame: %.3g MB touched, %.3g M multiply-adds | %s | %s | %.2f | %s | %.2f |" % (
                 bytes_touched / 1e6, madds / 1e6, pretty(one), pretty(median["BM_DecodeFrame"]),
-                one / median["BM_DecodeFrame"]),
-            "| whole sequence (%d frames, output to memory) | %s | %s | %.2f |" % (
-                frames, pretty(seq), pretty(median["BM_DecodeSequence"]), seq / median["BM_DecodeSequence"]),
+                one / median["BM_DecodeFrame"], pretty(one_bw), one_bw / median["BM_DecodeFrame"]),
+            "| whole sequence (%d frames, output to memory) | %s | %s | %.2f | %s | %.2f |" % (
+                frames, pretty(seq), pretty(median["BM_DecodeSequence"]), seq / median["BM_DecodeSequence"],
+                pretty(seq_bw), seq_bw / median["BM_DecodeSequence"]),
             "", "Read %.3g GB/s over one frame's working set, write %.3g GB/s to memory, %.3g G multiply-adds/s "
             "(portable code, no -march)." % (read_bw / 1e9, write_bw / 1e9, rate / 1e9)]
 
