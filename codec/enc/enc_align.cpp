@@ -1,5 +1,7 @@
 #include "codec/enc/enc_align.h"
 
+#include "codec/enc/enc_parallel.h"
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -72,12 +74,13 @@ std::vector<SimilarityParams> FitSimilarity(const Animation& a) {
   return params;
 }
 
-std::vector<AffineMap> FitAlignment(const Animation& a) {
+std::vector<AffineMap> FitAlignment(const Animation& a, int threads) {
   const uint32_t n = a.vertex_count;
   std::vector<AffineMap> maps(a.frame_count);
   const float* ref = a.Frame(0);
   const Eigen::Vector3d c0 = Centroid(ref, n);
-  for (uint32_t f = 0; f < a.frame_count; ++f) {
+  ParallelFor(a.frame_count, threads, [&](size_t frame) {
+    const uint32_t f = uint32_t(frame);
     const float* p = a.Frame(f);
     const Eigen::Vector3d ck = Centroid(p, n);
     // Normal equations of  min_T sum |T (p_i - ck) - (r_i - c0)|^2 + mu |L - I|^2 ;
@@ -107,7 +110,7 @@ std::vector<AffineMap> FitAlignment(const Animation& a) {
     // every quantization error by that much (fuzz regression roundtrip/crash-8a7f…).
     const bool well_conditioned = std::isfinite(s(0)) && s(2) > 1e-2 * s(0) && l.determinant() > 0;
     if (!well_conditioned || !InvertMap(t, &maps[f])) maps[f] = Translation(ck);
-  }
+  });
   return maps;
 }
 

@@ -14,8 +14,10 @@ using AffineMap = std::array<double, 12>;  // row-major 3x4 [L | t]
 AffineMap IdentityMap();
 
 // D_k for every frame. A frame whose fit is ill-conditioned (a collapsed or
-// degenerate frame) gets a translation-only map instead.
-std::vector<AffineMap> FitAlignment(const Animation& animation);
+// degenerate frame) gets a translation-only map instead. Frames are fitted
+// independently, on up to `threads` threads (0 = all cores): the same maps
+// for any count.
+std::vector<AffineMap> FitAlignment(const Animation& animation, int threads = 1);
 
 // Similarity parameters (rotation vector, translation, ln scale; see
 // codec/common/similarity_map.h) of the map from the first frame, centred, to each

@@ -106,7 +106,7 @@ std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s) {
 
 GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o) {
   GlobalFrames g;
-  auto prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false));
+  auto prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false, 0, false, o.threads));
   auto subspace = std::make_shared<TimeSubspace>();
   if (o.part_pca_subspace &&
       DominantTimeSubspace(prepared->y, kSubspaceShare * budget / prepared->amplification, subspace.get()))
@@ -371,7 +371,7 @@ EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o
   EncodeOptions single = o;
   single.align = m > 1 ? Alignment::kSimilarity : Alignment::kNone;
   GlobalFrames frames;  // the part's own maps replace these
-  frames.prepared = std::make_shared<Prepared>(Prepare(a, false, budget, /*remove_mean=*/false));
+  frames.prepared = std::make_shared<Prepared>(Prepare(a, false, budget, /*remove_mean=*/false, 0, false, o.threads));
   Layout layout = BuildLayout(a, graph, std::move(one), false, frames, single, budget);
   layout.description = "one part with its own similarity maps";
   return EncodeLayout(a, single, graph, std::move(layout), budget);
@@ -387,7 +387,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   const bool aligned = layout.aligned;
   // Replaced, not modified, when maps are requantized: other layouts share it.
   if (!layout.frames.prepared)
-    layout.frames.prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false));
+    layout.frames.prepared =
+        std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false, 0, false, o.threads));
   std::shared_ptr<const Prepared> global_frames = layout.frames.prepared;
   std::shared_ptr<const TimeSubspace> subspace = layout.frames.subspace;
   std::vector<PartData>& parts = layout.parts;
@@ -483,10 +484,10 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     layout.frames.prepared.reset();
     layout.frames.subspace.reset();
     if (!aligned && global_frames->y.size() == 0)
-      global_frames = std::make_shared<Prepared>(Prepare(a, false, budget, false));
+      global_frames = std::make_shared<Prepared>(Prepare(a, false, budget, false, 0, false, o.threads));
     if (aligned) {
       global_frames.reset();  // before the new frames exist: one copy at a time
-      global_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step));
+      global_frames = std::make_shared<Prepared>(Prepare(a, aligned, budget, false, noise_step, false, o.threads));
     }
     // The same subspace, the frames projected onto it: again when the maps
     // changed them, and when the last requantization let the projection go.

@@ -86,7 +86,7 @@ SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, do
   const uint32_t n = a.vertex_count, m = a.frame_count;
   SinglePassPlan plan;
   plan.aligned = aligned;
-  plan.prepared = Prepare(a, aligned, budget);
+  plan.prepared = Prepare(a, aligned, budget, true, 0, false, o.threads);
   plan.pca = enc::ComputeGramPca(plan.prepared.y);
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
@@ -176,7 +176,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
         table_budget *= 1.0 / 16;
         say("requantizing maps and mean finer");
         try {
-          plan.prepared = Prepare(a, plan.aligned, table_budget);
+          plan.prepared = Prepare(a, plan.aligned, table_budget, true, 0, false, o.threads);
         } catch (const Error&) {
           break;  // finer maps turn singular: what was found stands
         }

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "codec/enc/enc_align.h"
+#include "codec/enc/enc_parallel.h"
 #include "codec/common/similarity_map.h"
 #include "format/format_shared.h"
 
@@ -64,14 +65,14 @@ void PrepareSimilarity(const Animation& a, double budget, double noise_step, Pre
 }  // namespace
 
 Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_mean, double noise_step,
-                 bool similarity) {
+                 bool similarity, int threads) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   Prepared p;
   p.y.resize(Eigen::Index(3) * n, m);
   if (aligned && similarity) {
     PrepareSimilarity(a, budget, noise_step, &p);
   } else if (aligned) {
-    std::vector<AffineMap> maps = FitAlignment(a);
+    std::vector<AffineMap> maps = FitAlignment(a, threads);
     // Weights of each column of [L | t]: the energy of the coordinate it
     // multiplies (aligned frame 0, which is centred), and N for t.
     double w[4] = {0, 0, 0, double(n)};
@@ -113,21 +114,28 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
       }
       if (ok || cap < 1e-7) break;
     }
-    double gain = 0;
-    std::vector<double> frame(size_t(3) * n);
-    for (uint32_t f = 0; f < m; ++f) {
-      const AffineMap& dq = quantized[f];
+    // Each frame writes only its own column (ApplyMap straight into it).
+    std::vector<uint8_t> singular(m, 0);
+    ParallelFor(m, threads, [&](size_t f) {
       AffineMap inverse;
-      if (!InvertMap(dq, &inverse)) throw Error(a.source + ": alignment of frame " + std::to_string(f) + " is singular");
-      ApplyMap(inverse, a.Frame(f), n, frame.data());
-      p.y.col(f) = Eigen::Map<Eigen::VectorXd>(frame.data(), Eigen::Index(frame.size()));
+      if (!InvertMap(quantized[f], &inverse)) {
+        singular[f] = 1;
+        return;
+      }
+      ApplyMap(inverse, a.Frame(uint32_t(f)), n, p.y.col(Eigen::Index(f)).data());
+    });
+    double gain = 0;
+    for (uint32_t f = 0; f < m; ++f) {
+      if (singular[f]) throw Error(a.source + ": alignment of frame " + std::to_string(f) + " is singular");
+      const AffineMap& dq = quantized[f];
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) gain += dq[size_t(4 * r + c)] * dq[size_t(4 * r + c)];
     }
     p.amplification = std::max(1.0, gain / (3.0 * m));
   } else {
-    for (uint32_t f = 0; f < m; ++f)
-      p.y.col(f) = Eigen::Map<const Eigen::VectorXf>(a.Frame(f), Eigen::Index(3) * n).cast<double>();
+    ParallelFor(m, threads, [&](size_t f) {
+      p.y.col(Eigen::Index(f)) = Eigen::Map<const Eigen::VectorXf>(a.Frame(uint32_t(f)), Eigen::Index(3) * n).cast<double>();
+    });
   }
   if (remove_mean) p.mean = RemoveMean(p.y, budget, noise_step);
   return p;

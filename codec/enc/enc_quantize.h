@@ -28,8 +28,10 @@ struct Prepared {
 // bases' step (spec/quantization.md).
 // With `similarity`, the maps are rotations with uniform scale, stored as
 // seven parameters per frame (bitstream 2.0 parts only).
+// Affine maps are fitted and applied frame by frame on up to `threads`
+// threads (0 = all cores); the result is the same for any count.
 Prepared Prepare(const Animation& animation, bool aligned, double budget, bool remove_mean = true,
-                 double noise_step = 0, bool similarity = false);
+                 double noise_step = 0, bool similarity = false, int threads = 1);
 
 // Quantizes the mean of y's columns (with a share of `budget`, or with
 // noise_step / sqrt(M) when noise_step > 0) and subtracts the quantized
