@@ -4,10 +4,12 @@
 // of w_pv x_pv starting from zero (a lone part of every vertex stores x).
 // The kernel blocks vertices, sums two basis chunks at once, copies runs of
 // unshared vertices and skips zeroing the output (dec::Part::write): none
-// of that may change a bit, so the comparison is exact.
+// of that may change a bit, so the comparison is exact (and this file is
+// built without FMA contraction, as the decoder is).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -111,12 +113,12 @@ void ExpectKernelMatchesReference(const std::vector<uint8_t>& bytes) {
       std::fill(strided.begin(), strided.end(), -7.0f);
       dec::ReconstructBetween(m, f, g, alpha, packed.data(), 3);
       dec::ReconstructBetween(m, f, g, alpha, strided.data(), 5);
+      // Bits, not ==: a +0 for a -0 is a different output.
       for (size_t v = 0; v < n; ++v) {
-        for (size_t c = 0; c < 3; ++c) {
-          ASSERT_EQ(packed[3 * v + c], want[3 * v + c]) << "vertex " << v;
-          ASSERT_EQ(strided[5 * v + c], want[3 * v + c]) << "vertex " << v << ", strided";
-        }
+        ASSERT_EQ(std::memcmp(&packed[3 * v], &want[3 * v], 12), 0) << "vertex " << v;
+        ASSERT_EQ(std::memcmp(&strided[5 * v], &want[3 * v], 12), 0) << "vertex " << v << ", strided";
         ASSERT_EQ(strided[5 * v + 3], -7.0f) << "the stride's gap is written";
+        ASSERT_EQ(strided[5 * v + 4], -7.0f) << "the stride's gap is written";
       }
     }
   }

@@ -660,8 +660,10 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     results[1] = EncodePca(a, o);
   } else {
     // Both sides keep the thread count: single pass finishes first and the
-    // motion side then needs every core (at most twice `threads` run while
-    // both are busy). Progress messages are serialized.
+    // motion side then needs every core (while both are busy, each side's
+    // loops may nest a per-frame loop inside a per-candidate one, so up to
+    // about four times `threads` run for a while). Progress messages are
+    // serialized.
     EncodeOptions side = o;
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     side.threads = threads;
