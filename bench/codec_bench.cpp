@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -44,8 +45,15 @@ const char* BenchFile() {
 }
 
 const std::vector<uint8_t>& Encoded() {
-  static const std::vector<uint8_t> bytes =
-      BenchFile() ? mpca::io::ReadFileBytes(BenchFile()) : mpca::Encode(Input(), {}).bytes;
+  static const std::vector<uint8_t> bytes = [] {
+    if (!BenchFile()) return mpca::Encode(Input(), {}).bytes;
+    try {
+      return mpca::io::ReadFileBytes(BenchFile());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mpca_bench: MPCA_BENCH_FILE: %s\n", e.what());
+      std::exit(1);
+    }
+  }();
   return bytes;
 }
 

@@ -109,17 +109,17 @@ enum class Write {
   kAccumulate,  // adds scale * w p into whatever out holds (the second window of a boundary blend)
 };
 
-// Weighted positions of a block of part vertices into the output.
-template <Write mode>
-void ScatterBlock(const Part& part, uint32_t begin, uint32_t count, const float* block, float scale,
-                  float* out, size_t stride) {
+// A block of part vertices into the output by the part's write plan
+// (Part::write): copies for runs, 0 + w x for a vertex's first part, adds
+// for the later ones.
+void BlendBlock(const Part& part, uint32_t begin, uint32_t count, const float* block, float* out, size_t stride) {
   const uint32_t* vertices = part.vertices + begin;
   const float* weights = part.weights + begin;
   const uint32_t* write = part.write + begin;
   for (uint32_t i = 0; i < count;) {
     const float* x = block + 3 * i;
     float* p = out + uint64_t(vertices[i]) * stride;
-    if (mode == Write::kBlend && write[i] > 1) {
+    if (write[i] > 1) {
       // A run of copies, cut at the block's end. 0 + x, not x: the sum as
       // if the output had been zeroed, so a -0 still comes out +0.
       const uint32_t run = write[i] - 1 < count - i ? write[i] - 1 : count - i;
@@ -132,27 +132,25 @@ void ScatterBlock(const Part& part, uint32_t begin, uint32_t count, const float*
       i += run;
       continue;
     }
-    if (mode == Write::kBlend) {
-      const float w = weights[i];
-      if (write[i]) {
-        p[0] = 0.0f + w * x[0]; p[1] = 0.0f + w * x[1]; p[2] = 0.0f + w * x[2];
-      } else {
-        p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
-      }
+    const float w = weights[i];
+    if (write[i]) {
+      p[0] = 0.0f + w * x[0]; p[1] = 0.0f + w * x[1]; p[2] = 0.0f + w * x[2];
     } else {
-      const float w = weights[i] * scale;
       p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
     }
     ++i;
   }
 }
 
-// The same for a part of every vertex in order (no table: weight 1).
-void AccumulateAll(uint32_t begin, uint32_t count, const float* block, float scale, float* out, size_t stride) {
+// Adds scale * w x for a block of part vertices into whatever out holds
+// (a part without a table: every vertex in order, weight 1).
+void AccumulateBlock(const Part& part, uint32_t begin, uint32_t count, const float* block, float scale, float* out,
+                     size_t stride) {
   for (uint32_t i = 0; i < count; ++i) {
     const float* x = block + 3 * i;
-    float* p = out + uint64_t(begin + i) * stride;
-    const float w = 1.0f * scale;
+    const uint32_t v = part.vertices ? part.vertices[begin + i] : begin + i;
+    float* p = out + uint64_t(v) * stride;
+    const float w = (part.weights ? part.weights[begin + i] : 1.0f) * scale;
     p[0] += w * x[0]; p[1] += w * x[1]; p[2] += w * x[2];
   }
 }
@@ -183,13 +181,12 @@ void ReconstructPart(const Model& m, const Part& part, uint32_t frame0, uint32_t
         p[0] = block[3 * i]; p[1] = block[3 * i + 1]; p[2] = block[3 * i + 2];
       }
     } else if (mode == Write::kBlend) {
-      // A constant stride lets the compiler fold the address arithmetic.
-      if (stride == 3) ScatterBlock<Write::kBlend>(part, begin, count, block, scale, out, 3);
-      else ScatterBlock<Write::kBlend>(part, begin, count, block, scale, out, stride);
-    } else if (part.vertices) {
-      ScatterBlock<Write::kAccumulate>(part, begin, count, block, scale, out, stride);
+      // Packed output as its own call, so the compiler can specialise the
+      // stride (least of 8 runs: sequence 3.36 ms with it, 3.50 without).
+      if (stride == 3) BlendBlock(part, begin, count, block, out, 3);
+      else BlendBlock(part, begin, count, block, out, stride);
     } else {
-      AccumulateAll(begin, count, block, scale, out, stride);
+      AccumulateBlock(part, begin, count, block, scale, out, stride);
     }
   }
 }

@@ -44,7 +44,7 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
   // Large subsets (3N x M beside the encoder's other copies) a block of
   // rows at a time; smaller ones whole, as the Gram matrix on the smaller
   // side needs (and as their files were made before).
-  const Eigen::Index block_rows = 3 * (Eigen::Index(o.analysis_block_rows) / 3);
+  const Eigen::Index block_rows = 3 * (o.analysis_block_rows / 3);
   const bool blocked = block_rows > 0 && rows > block_rows && m <= rows;
   Eigen::MatrixXd y;
   if (!blocked) aligned_rows(0, rows, &y);

@@ -7,6 +7,7 @@
 
 #include "codec/common/animation.h"
 #include "codec/enc/enc_mesh_graph.h"
+#include "codec/enc/enc_pca.h"
 
 namespace mpca::enc {
 
@@ -31,7 +32,7 @@ struct MotionOptions {
   // Subsets with more coordinates than this are analysed this many rows
   // at a time (memory: no whole 3N x M copy); 0: always whole. The result
   // differs by rounding only; tests compare the two.
-  long analysis_block_rows = 3 * 1365;
+  Eigen::Index analysis_block_rows = kRowBlock;
 };
 
 struct MotionAnalysis {

@@ -96,7 +96,7 @@ struct GlobalFrames {
 constexpr double kSubspaceShare = 0.02;
 
 // A copy of the subspace's basis without the projection z (3N x J), for
-// holding between requantizations; ProjectedOnto makes the projection again.
+// holding between requantizations; EncodeLayout's requantize projects again.
 std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s) {
   auto basis = std::make_shared<TimeSubspace>();
   basis->v = s.v;

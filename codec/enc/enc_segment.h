@@ -34,7 +34,7 @@ class AnalysisCache {
     std::vector<uint32_t> subset;
     double thresholds[4];  // the analysis options the entry was made with
     int max_bases;
-    long block_rows;  // rounding differs by the blocking: part of the key
+    Eigen::Index block_rows;  // rounding differs by the blocking: part of the key
     std::shared_future<MotionAnalysis> analysis;
   };
   std::mutex mutex_;
