@@ -34,6 +34,7 @@ mpca_test(target_property_test target_property_test.cpp)
 mpca_test(corpus_test corpus_test.cpp test_support.cpp)
 mpca_test(alloc_test alloc_test.cpp test_support.cpp)
 mpca_test(windows_test windows_test.cpp chunk_edit.cpp test_support.cpp)
+mpca_test(memory_advice_test memory_advice_test.cpp)
 mpca_test(reconstruct_test reconstruct_test.cpp test_support.cpp)
 # The reference sums must round as the decoder's do (no fused multiply-add).
 target_compile_options(reconstruct_test PRIVATE -ffp-contract=off)

@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "codec/enc/enc_memory.h"
 #include "mpca/mpca.h"
 
 namespace mpca {
@@ -25,7 +26,7 @@ Animation DecodeAnimation(const std::vector<uint8_t>& bytes, const std::string& 
   a.source = name;
   a.triangles.resize(size_t(info.triangle_count) * 3);
   mpca_decoder_triangles(decoder.get(), a.triangles.data(), a.triangles.size());
-  a.positions.resize(size_t(a.vertex_count) * a.frame_count * 3);
+  enc::ResizeWithHugePages(a.positions, size_t(a.vertex_count) * a.frame_count * 3);
   const size_t frame_bytes = size_t(a.vertex_count) * 12;
   for (uint32_t f = 0; f < a.frame_count; ++f) {
     s = mpca_decoder_decode_frame(decoder.get(), first + f, a.Frame(f), 12, frame_bytes);

@@ -133,6 +133,7 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
     d->amplification = prepared.amplification;
   } else {
     d->y.resize(3 * Eigen::Index(np), m);
+    AdviseHugePagesFor(d->y);
     for (uint32_t i = 0; i < np; ++i) d->y.middleRows(3 * i, 3) = global.y.middleRows(3 * d->membership.vertices[i], 3);
     d->alignment = QuantizedArray();
     d->amplification = global.amplification;

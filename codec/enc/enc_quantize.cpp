@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "codec/enc/enc_align.h"
+#include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/common/similarity_map.h"
 #include "format/format_shared.h"
@@ -69,6 +70,7 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
   const uint32_t n = a.vertex_count, m = a.frame_count;
   Prepared p;
   p.y.resize(Eigen::Index(3) * n, m);
+  AdviseHugePagesFor(p.y);
   if (aligned && similarity) {
     PrepareSimilarity(a, budget, noise_step, &p);
   } else if (aligned) {
