@@ -199,6 +199,10 @@ TEST(MotionCodec, TimeSubspaceShortcutMeetsTheTargetLikeTheFullSolve) {
       EncodeOptions o;
       o.threads = 1;
       o.align = align;
+      // Without the Eq. 6 confirmation encode: its step search lands
+      // within about 2 % of size on its own, which would hide what the
+      // subspace costs.
+      o.smooth_boundaries = false;
       const std::string what = corpus::FamilyName(family) + (align == Alignment::kAffine ? " affine" : " auto");
       o.part_pca_subspace = false;
       const EncodeResult full = EncodeMotion(a, o);

@@ -231,8 +231,20 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
   return settings;
 }
 
+// Where an encode of a layout ended: each part's maps and the budget and
+// step its smallest file was made at. Eq. 6 smoothing keeps the parts and
+// moves a few border vertices between them, so the smoothed layout's
+// encode starts from here instead of repeating the per-part map trial and
+// the search for the step (each round of which redoes every part's PCA).
+struct LayoutStart {
+  std::vector<char> own_alignment, similarity;  // per part
+  double pca_budget = 0, noise_step = 0;
+};
+
+// `start`, when given and of the layout's part count, replaces the map
+// trial and the first step; `ended`, when given, receives this encode's.
 EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
-                          double budget);
+                          double budget, const LayoutStart* start = nullptr, LayoutStart* ended = nullptr);
 
 }  // namespace
 
@@ -343,10 +355,11 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   try {
     // Within 5 % by estimate the smoothed file is made and compared.
     const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;
-    EncodeResult r = EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget);
+    LayoutStart ended;
+    EncodeResult r = EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget, nullptr, &ended);
     if (confirm) {
       try {
-        EncodeResult s = EncodeLayout(a, o, graph, std::move(smoothed_layout), budget);
+        EncodeResult s = EncodeLayout(a, o, graph, std::move(smoothed_layout), budget, &ended);
         if (BetterResult(s, r)) return s;
       } catch (const Error&) {
         // its maps turned singular when requantized: the unsmoothed file stands
@@ -381,13 +394,16 @@ EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o
 namespace {
 
 EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
-                          double budget) {
+                          double budget, const LayoutStart* start, LayoutStart* ended) {
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const Segmentation& seg = layout.seg;
   const bool aligned = layout.aligned;
+  if (start && start->own_alignment.size() != seg.part_count) start = nullptr;
   // Replaced, not modified, when maps are requantized: other layouts share it.
-  if (!layout.frames.prepared)
+  // Only the map trial reads these frames: with a start, the first
+  // requantization makes them.
+  if (!layout.frames.prepared && !start)
     layout.frames.prepared =
         std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false, 0, false, o.threads));
   std::shared_ptr<const Prepared> global_frames = layout.frames.prepared;
@@ -404,7 +420,12 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   // where the estimated rate, maps included, beats what the part has now
   // (the global maps, or none).
   const bool forced_similarity = o.align == Alignment::kSimilarity;
-  if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
+  if (start) {
+    for (uint32_t p = 0; p < seg.part_count; ++p) {
+      parts[p].own_alignment = start->own_alignment[p] != 0;
+      parts[p].similarity = start->similarity[p] != 0;
+    }
+  } else if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
     say("trying per-part maps");
     int switched = 0;
     // The global maps are paid once by the parts that use them: each such
@@ -484,7 +505,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     for (PartData& d : parts) d.y = Eigen::MatrixXd();  // every part is rebuilt below
     layout.frames.prepared.reset();
     layout.frames.subspace.reset();
-    if (!aligned && global_frames->y.size() == 0)
+    if (!aligned && (!global_frames || global_frames->y.size() == 0))
       global_frames = std::make_shared<Prepared>(Prepare(a, false, budget, false, 0, false, o.threads));
     if (aligned) {
       global_frames.reset();  // before the new frames exist: one copy at a time
@@ -516,8 +537,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     if (subspace) subspace = BasisOnly(*subspace);  // the projection served the parts just built
     build(own);  // from the input alone: own maps use neither global frames nor the subspace
   };
-  requantize(alloc.delta);
-  pca_budget = kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
+  requantize(start ? start->noise_step : alloc.delta);
+  pca_budget = start ? start->pca_budget : kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
   alloc = AllocateComponents(candidates, m, pca_budget);
 
   bool any_global = false;
@@ -557,7 +578,15 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   EncodeResult best, last;
   StreamContents best_contents;
   double delta = alloc.delta;
+  LayoutStart reached;
+  double last_budget = pca_budget;
+  for (PartData& d : parts) {
+    reached.own_alignment.push_back(d.own_alignment ? 1 : 0);
+    reached.similarity.push_back(d.similarity ? 1 : 0);
+  }
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
+    const double attempt_budget = pca_budget;
+    last_budget = pca_budget;
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
     uint32_t total_k = 0;
     contents.alignment = global_frames->alignment;
@@ -585,6 +614,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       best = last;
       best_contents = contents;
       best.parts = ReportParts(a, decoded, parts, alloc.k);
+      reached.pca_budget = attempt_budget;
+      reached.noise_step = noise_step;
     }
     if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
     if (attempt >= kMaxAttempts && !best.bytes.empty()) break;  // the smallest file that met stands
@@ -620,7 +651,10 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   if (best.bytes.empty()) {
     best = last;
     best_contents = contents;
+    reached.pca_budget = last_budget;
+    reached.noise_step = noise_step;
   }
+  if (ended) *ended = std::move(reached);
   best.attempts = last.attempts;
   std::string errors;
   char text[32];
