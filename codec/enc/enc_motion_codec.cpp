@@ -49,6 +49,11 @@ struct PartData {
   bool similarity = false;   // own maps are similarities (7 parameters)
   QuantizedArray alignment;  // the part's own maps
   double amplification = 1;  // of its maps: aligned-space error -> frame-space error
+  // With own maps: the time vectors of the part's last full PCA (basis
+  // only). A requantization moves the maps by a fraction of a step, so the
+  // rebuilt frames' PCA is solved in this subspace (J x J) instead of over
+  // all frames again; what it misses is counted as error (ProjectedPca).
+  std::shared_ptr<const TimeSubspace> own_subspace;
 };
 
 // KG error over each part's own vertices, for the part table report.
@@ -140,6 +145,17 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   }
   d->mean = RemoveMean(d->y, share, noise_step);
   const int wanted = whole_mesh ? -1 : kMaxPartComponents;
+  if (!own_alignment) d->own_subspace.reset();
+  if (own_alignment && d->own_subspace) {
+    // Rebuilt with its own maps requantized: in the subspace of its last
+    // full solve (own maps move the part out of the clip's subspace).
+    const Eigen::MatrixXd z = d->y * d->own_subspace->v;
+    d->pca = ProjectedPca(z, d->own_subspace->v, d->y.squaredNorm(), wanted, &d->bases);
+    const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
+    PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + EstimateBits(d->alignment), d->amplification};
+    if (noise_step > 0) c.fixed_distortion = (3.0 * np + double(d->alignment.runs) * m) * noise_step * noise_step / 12;
+    return c;
+  }
   const bool projected = subspace && !own_alignment;  // own maps move the part out of the clip's subspace
   if (projected && subspace->z.rows() != global.y.rows())
     throw std::logic_error("BuildPart: the subspace has no projection of these frames");
@@ -160,6 +176,16 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   }
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
   if (!projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
+  if (own_alignment) {
+    // Kept for the rebuilds when it saves work: at most half the frames.
+    const Eigen::Index j = std::min<Eigen::Index>(d->pca.time.cols(), d->pca.rank);
+    if (j > 0 && 2 * j <= Eigen::Index(m)) {
+      auto basis = std::make_shared<TimeSubspace>();
+      basis->v = d->pca.time.leftCols(j);
+      basis->v_sum = basis->v.transpose() * Eigen::VectorXd::Ones(m);
+      d->own_subspace = std::move(basis);
+    }
+  }
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
   // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
@@ -206,6 +232,7 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
     l.parts[p].membership = std::move(memberships[p]);
     l.candidates[p] = BuildPart(a, *frames.prepared, frames.subspace.get(), own_similarity, own_similarity, budget, 0,
                                 &l.parts[p]);
+    if (!o.part_pca_subspace) l.parts[p].own_subspace.reset();  // every rebuild solves in full
     // The frames are not needed again until EncodeLayout requantizes,
     // which rebuilds them: a scored layout keeps only its PCAs and bases.
     l.parts[p].y = Eigen::MatrixXd();
@@ -238,6 +265,7 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
 // the search for the step (each round of which redoes every part's PCA).
 struct LayoutStart {
   std::vector<char> own_alignment, similarity;  // per part
+  std::vector<std::shared_ptr<const TimeSubspace>> own_subspace;  // per part, null for most
   double pca_budget = 0, noise_step = 0;
 };
 
@@ -424,6 +452,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     for (uint32_t p = 0; p < seg.part_count; ++p) {
       parts[p].own_alignment = start->own_alignment[p] != 0;
       parts[p].similarity = start->similarity[p] != 0;
+      parts[p].own_subspace = start->own_subspace[p];
     }
   } else if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
     say("trying per-part maps");
@@ -458,6 +487,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
           PartCandidate own_candidate;
           try {
             own_candidate = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, &own);
+            if (!o.part_pca_subspace) own.own_subspace.reset();  // every rebuild solves in full
           } catch (const Error&) {
             continue;  // maps of this part are singular once quantized: it keeps what it has
           }
@@ -583,6 +613,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   for (PartData& d : parts) {
     reached.own_alignment.push_back(d.own_alignment ? 1 : 0);
     reached.similarity.push_back(d.similarity ? 1 : 0);
+    reached.own_subspace.push_back(d.own_subspace);
   }
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     const double attempt_budget = pca_budget;
