@@ -461,6 +461,16 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     // part is charged its share, so the last users of the global maps see
     // their whole cost. Passes repeat while parts switch.
     const double global_bits = aligned ? EstimateBits(global_frames->alignment) : 0;
+    // A part's own-map candidates do not depend on the pass (only its share
+    // of the global maps' cost does): each is built once, its estimate kept,
+    // and a part that switches in a later pass builds the winner again (the
+    // same deterministic build) instead of every pass rebuilding them all.
+    struct OwnTrial {
+      bool tried = false;
+      bool usable[2] = {false, false};  // affine, similarity
+      double bits[2] = {0, 0};
+    };
+    std::vector<OwnTrial> tried(seg.part_count);
     for (int pass = 0; pass < 4; ++pass) {
       int users = 0;
       for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
@@ -479,20 +489,41 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
         const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
         const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
         double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
+        auto build = [&](bool similarity, PartData* own) {
+          own->membership = parts[p].membership;
+          PartCandidate c = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, own);
+          if (!o.part_pca_subspace) own->own_subspace.reset();  // every rebuild solves in full
+          own->y = Eigen::MatrixXd();  // the requantization below rebuilds every part's frames
+          return c;
+        };
+        OwnTrial& cached = tried[p];
+        if (cached.tried) {
+          int pick = -1;
+          for (int v = 0; v < 2; ++v)
+            if (cached.usable[v] && cached.bits[v] < best_bits) {
+              best_bits = cached.bits[v];
+              pick = v;
+            }
+          if (pick >= 0) {
+            trial_candidate[t] = build(pick == 1, &trial[t]);
+            take[t] = 1;
+          }
+          return;
+        }
+        cached.tried = true;
         // Own maps, affine (12 values a frame) or similarity (7): a rigid
         // part needs no more than a similarity.
         for (bool similarity : {false, true}) {
           PartData own;
-          own.membership = parts[p].membership;
           PartCandidate own_candidate;
           try {
-            own_candidate = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, &own);
-            if (!o.part_pca_subspace) own.own_subspace.reset();  // every rebuild solves in full
+            own_candidate = build(similarity, &own);
           } catch (const Error&) {
             continue;  // maps of this part are singular once quantized: it keeps what it has
           }
-          own.y = Eigen::MatrixXd();  // the requantization below rebuilds every part's frames
           Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
+          cached.usable[similarity] = theirs.feasible;
+          cached.bits[similarity] = theirs.bits;
           if (theirs.feasible && theirs.bits < best_bits) {
             best_bits = theirs.bits;
             trial[t] = std::move(own);
