@@ -188,26 +188,37 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   // The two predictors of least estimated entropy are compressed at a fast
   // level and the smaller wins (zstd's matches can reverse a small entropy
   // difference); only the winner is compressed at `level`.
+  // Each predictor's residuals are made once and reused by the estimate,
+  // the fast trial and the final compression; at a fast level the trial's
+  // bytes are the final ones.
   std::vector<std::pair<double, uint8_t>> ranked;
+  std::vector<int32_t> residuals[format::kPredictMesh + 1];
   for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear, format::kPredictMesh})
-    if (predictor <= max_predictor && (predictor != format::kPredictMesh || mesh))
-      ranked.push_back({Entropy(Residuals(a, predictor, mesh)), predictor});
+    if (predictor <= max_predictor && (predictor != format::kPredictMesh || mesh)) {
+      residuals[predictor] = Residuals(a, predictor, mesh);
+      ranked.push_back({Entropy(residuals[predictor]), predictor});
+    }
   std::sort(ranked.begin(), ranked.end());
+  const int fast = std::min(level, 3);
   uint8_t best_predictor = ranked[0].second, best_width = 0;
   size_t best_size = SIZE_MAX, other_size = SIZE_MAX;
+  std::vector<uint8_t> best;
   for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
     uint8_t width = 0;
-    const size_t size = Pack(Residuals(a, ranked[r].second, mesh), &width, std::min(level, 3)).size();
+    std::vector<uint8_t> packed = Pack(residuals[ranked[r].second], &width, fast);
+    const size_t size = packed.size();
     if (size < best_size) {
       other_size = best_size;
       best_size = size;
       best_predictor = ranked[r].second;
+      best_width = width;
+      best = std::move(packed);
     } else {
       other_size = std::min(other_size, size);
     }
   }
   if (saved) *saved = other_size == SIZE_MAX ? 0 : other_size - best_size;
-  std::vector<uint8_t> best = Pack(Residuals(a, best_predictor, mesh), &best_width, level);
+  if (level != fast) best = Pack(residuals[best_predictor], &best_width, level);
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));
