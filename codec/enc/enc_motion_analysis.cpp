@@ -22,7 +22,14 @@ MotionAnalysis AnalyseMotion(const Animation& a, const MeshGraph& g, const std::
   // first frame.
   std::vector<uint32_t> vertices(s_count);
   for (uint32_t s = 0; s < s_count; ++s) vertices[s] = g.representative[subset[s]];
-  const Animation sub = SubAnimation(a, vertices);
+  // A subset of every vertex in order (the whole mesh without seams) is the
+  // input itself: no copy of its frames (on a long window of a large mesh,
+  // hundreds of megabytes held while the single-pass plans run beside it).
+  bool whole = s_count == a.vertex_count;
+  for (uint32_t s = 0; s < s_count && whole; ++s) whole = vertices[s] == s;
+  Animation copy;
+  if (!whole) copy = SubAnimation(a, vertices);
+  const Animation& sub = whole ? a : copy;
   std::vector<AffineMap> inverses = FitAlignment(sub);
   for (AffineMap& map : inverses) {
     AffineMap inverse;
