@@ -1,13 +1,16 @@
 // The encoder's huge-page advice (codec/enc/enc_memory.h): values are what
-// a plain resize gives, and on Linux the advised block is what the kernel
-// will back with 2 MiB pages. The kernel's own account (/proc/self/smaps,
-// "THPeligible") is the reference: under the usual "madvise" setting a block
-// nobody advised reads 0 there, so a no-op AdviseHugePages fails the test.
+// a plain resize gives, and on Linux the advised range is what the kernel
+// records as advised. The kernel's own account is the reference: the
+// mapping holding the block's middle carries smaps' "hg" flag (set only by
+// MADV_HUGEPAGE, whatever the system's mode), and that mapping lies inside
+// the block, so advice that does nothing, or that reaches past the block's
+// ends, fails the test.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,24 +28,47 @@ std::string HugePageMode() {
   return open == std::string::npos || close == std::string::npos ? "" : text.substr(open + 1, close - open - 1);
 }
 
-// smaps' THPeligible for the mapping that holds `address`: 1, 0, or -1
-// when the mapping or the field is not found.
-int ThpEligible(const void* address) {
+// The smaps entry of the mapping that holds `address`: its range and its
+// VmFlags line; found false when there is none (or no VmFlags field).
+struct Mapping {
+  bool found = false;
+  uintptr_t begin = 0, end = 0;
+  std::string flags;
+};
+
+Mapping MappingOf(const void* address) {
   std::ifstream in("/proc/self/smaps");
   const uintptr_t at = uintptr_t(address);
   std::string line;
+  Mapping current;
   bool inside = false;
   while (std::getline(in, line)) {
     uintptr_t begin = 0, end = 0;
     char dash = 0;
     std::istringstream head(line);
-    if (head >> std::hex >> begin >> dash >> end && dash == '-') {
+    if (head >> std::hex >> begin >> dash >> end && dash == '-' && line.find(':') > line.find(' ')) {
       inside = begin <= at && at < end;
+      current.begin = begin;
+      current.end = end;
       continue;
     }
-    if (inside && line.rfind("THPeligible:", 0) == 0) return std::stoi(line.substr(12));
+    if (inside && line.rfind("VmFlags:", 0) == 0) {
+      current.found = true;
+      current.flags = " " + line.substr(8) + " ";
+      return current;
+    }
   }
-  return -1;
+  return Mapping();
+}
+
+// The advice on [data, data + bytes): recorded, and only inside the block.
+void ExpectAdvisedInside(const void* data, size_t bytes, const char* what) {
+  const uintptr_t first = uintptr_t(data), last = first + bytes;
+  const Mapping m = MappingOf(static_cast<const char*>(data) + bytes / 2);
+  if (!m.found) GTEST_SKIP() << "no VmFlags in /proc/self/smaps here";
+  EXPECT_NE(m.flags.find(" hg "), std::string::npos) << what << ": flags" << m.flags;
+  EXPECT_GE(m.begin, first) << what << ": the advice starts before the block";
+  EXPECT_LE(m.end, last) << what << ": the advice ends after the block";
 }
 
 TEST(MemoryAdvice, VectorHoldsTheValuesOfAPlainResize) {
@@ -55,27 +81,27 @@ TEST(MemoryAdvice, VectorHoldsTheValuesOfAPlainResize) {
   }
 }
 
-TEST(MemoryAdvice, LargeBlocksAreEligibleForHugePages) {
-  const std::string mode = HugePageMode();
-  if (mode != "madvise" && mode != "always")
-    GTEST_SKIP() << "transparent huge pages are '" << mode << "' here: nothing to advise";
+TEST(MemoryAdvice, LargeBlocksAreAdvisedInsideThemselves) {
+  if (HugePageMode().empty()) GTEST_SKIP() << "no transparent huge pages here: nothing to advise";
   Eigen::MatrixXd m;
-  m.resize(3 * 40000, 200);  // 192 MB: mmapped on its own by malloc
+  m.resize(3 * 40000 + 7, 200);  // 192 MB, not a multiple of 2 MiB: mmapped on its own by malloc
   mpca::enc::AdviseHugePagesFor(m);
+  ExpectAdvisedInside(m.data(), size_t(m.size()) * sizeof(double), "matrix");
   m.setZero();
-  // The middle of the block, which lies inside its 2 MiB-aligned interior.
-  EXPECT_EQ(ThpEligible(m.data() + m.size() / 2), 1) << "mode " << mode;
+  EXPECT_EQ(m(m.rows() - 1, m.cols() - 1), 0.0);
 
   std::vector<float> v;
-  mpca::enc::ResizeWithHugePages(v, size_t(64) << 20);  // 256 MB
-  EXPECT_EQ(ThpEligible(v.data() + v.size() / 2), 1) << "mode " << mode;
+  mpca::enc::ResizeWithHugePages(v, (size_t(64) << 20) + 5);  // 256 MB
+  ExpectAdvisedInside(v.data(), v.size() * sizeof(float), "vector");
 }
 
 TEST(MemoryAdvice, SmallAndEmptyBlocksAreLeftAlone) {
-  // Nothing to check in the kernel for these: they must simply not fault.
   mpca::enc::AdviseHugePages(nullptr, size_t(1) << 30);
-  std::vector<char> small(1 << 20);
+  // Under 32 MiB a block may live in a heap arena: no advice there.
+  std::vector<char> small(size_t(16) << 20);
   mpca::enc::AdviseHugePages(small.data(), small.size());
+  const Mapping m = MappingOf(small.data() + small.size() / 2);
+  if (m.found) EXPECT_EQ(m.flags.find(" hg "), std::string::npos) << m.flags;
   small.back() = 1;
   EXPECT_EQ(small.back(), 1);
 }

@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
                "motion: skip the Eq. 6 smoothed-border candidate (default: tried, kept where its file is smaller)");
   bool exact_part_pca = false;
   app.add_flag("--exact-part-pca", exact_part_pca,
-               "motion: solve each part's full PCA instead of one within the clip's dominant time subspace (slower; "
-               "for comparison)");
+               "motion: solve every part's full PCA each time instead of one within a time subspace (the clip's, or "
+               "for a part with its own maps, that of its first solve) (slower; for comparison)");
   bool no_mesh_prediction = false;
   app.add_flag("--no-mesh-prediction", no_mesh_prediction,
                "do not predict means and bases from their mesh neighbours (writes a 1.0 or 2.0 file that decoders of "

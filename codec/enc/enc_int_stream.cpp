@@ -199,6 +199,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
       ranked.push_back({Entropy(residuals[predictor]), predictor});
     }
   std::sort(ranked.begin(), ranked.end());
+  for (size_t r = 2; r < ranked.size(); ++r) residuals[ranked[r].second] = std::vector<int32_t>();  // never packed
   const int fast = std::min(level, 3);
   uint8_t best_predictor = ranked[0].second, best_width = 0;
   size_t best_size = SIZE_MAX, other_size = SIZE_MAX;
@@ -218,7 +219,11 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
     }
   }
   if (saved) *saved = other_size == SIZE_MAX ? 0 : other_size - best_size;
-  if (level != fast) best = Pack(residuals[best_predictor], &best_width, level);
+  if (level != fast) {
+    for (auto& [bits, predictor] : ranked)
+      if (predictor != best_predictor) residuals[predictor] = std::vector<int32_t>();  // the trial's loser
+    best = Pack(residuals[best_predictor], &best_width, level);
+  }
   out.U8(best_predictor);
   out.U8(best_width);
   out.U32(uint32_t(best.size()));

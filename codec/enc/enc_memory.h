@@ -35,13 +35,16 @@ inline void ReturnFreedMemory() {
 #endif
 }
 
-// Call after allocating and before the first write. Blocks under 8 MiB are
-// left alone: the saving is small there, and the interior of a small block
-// may share huge pages with its heap neighbours.
+// Call after allocating and before the first write. Only blocks of 32 MiB
+// and more are advised: glibc maps those on their own (its adaptive mmap
+// threshold stops at 32 MiB on 64-bit systems) and unmaps them on free, so
+// the advice ends with the block. A smaller block may come from a heap
+// arena, where the advice would outlive it and apply to whatever later
+// reuses that memory.
 inline void AdviseHugePages(void* data, size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  if (data == nullptr || bytes < 4 * kHuge) return;
+  if (data == nullptr || bytes < (size_t(32) << 20)) return;
   const uintptr_t begin = (uintptr_t(data) + kHuge - 1) & ~(kHuge - 1);
   const uintptr_t end = (uintptr_t(data) + bytes) & ~(kHuge - 1);
   if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only

@@ -121,7 +121,7 @@ GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, c
 }
 
 PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSubspace* subspace, bool own_alignment,
-                        bool similarity, double budget, double noise_step, PartData* d) {
+                        bool similarity, double budget, double noise_step, bool keep_subspace, PartData* d) {
   // One part holding the whole mesh may need every component (noise, long
   // rich clips); parts of a decomposition are capped to bound the bases.
   const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
@@ -176,15 +176,12 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   }
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
   if (!projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
-  if (own_alignment) {
-    // Kept for the rebuilds when it saves work: at most half the frames.
-    const Eigen::Index j = std::min<Eigen::Index>(d->pca.time.cols(), d->pca.rank);
-    if (j > 0 && 2 * j <= Eigen::Index(m)) {
-      auto basis = std::make_shared<TimeSubspace>();
-      basis->v = d->pca.time.leftCols(j);
-      basis->v_sum = basis->v.transpose() * Eigen::VectorXd::Ones(m);
+  if (own_alignment && keep_subspace) {
+    // Kept for the rebuilds where it saves work (at least 128 frames, at
+    // most half of them in the subspace), as the clip's subspace is.
+    auto basis = std::make_shared<TimeSubspace>();
+    if (SubspaceOfTimeVectors(d->pca.time, std::min<Eigen::Index>(d->pca.time.cols(), d->pca.rank), basis.get()))
       d->own_subspace = std::move(basis);
-    }
   }
   PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + (own_alignment ? EstimateBits(d->alignment) : 0),
                   d->amplification};
@@ -231,8 +228,7 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
   ParallelFor(l.seg.part_count, o.threads, [&](size_t p) {
     l.parts[p].membership = std::move(memberships[p]);
     l.candidates[p] = BuildPart(a, *frames.prepared, frames.subspace.get(), own_similarity, own_similarity, budget, 0,
-                                &l.parts[p]);
-    if (!o.part_pca_subspace) l.parts[p].own_subspace.reset();  // every rebuild solves in full
+                                o.part_pca_subspace, &l.parts[p]);
     // The frames are not needed again until EncodeLayout requantizes,
     // which rebuilds them: a scored layout keeps only its PCAs and bases.
     l.parts[p].y = Eigen::MatrixXd();
@@ -427,7 +423,9 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const Segmentation& seg = layout.seg;
   const bool aligned = layout.aligned;
-  if (start && start->own_alignment.size() != seg.part_count) start = nullptr;
+  if (start && (start->own_alignment.size() != seg.part_count || start->similarity.size() != seg.part_count ||
+                start->own_subspace.size() != seg.part_count))
+    start = nullptr;
   // Replaced, not modified, when maps are requantized: other layouts share it.
   // Only the map trial reads these frames: with a start, the first
   // requantization makes them.
@@ -452,7 +450,9 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     for (uint32_t p = 0; p < seg.part_count; ++p) {
       parts[p].own_alignment = start->own_alignment[p] != 0;
       parts[p].similarity = start->similarity[p] != 0;
-      parts[p].own_subspace = start->own_subspace[p];
+      // A subspace of the other layout's part only where this one has none
+      // (under --align similarity it solved its own in BuildLayout).
+      if (!parts[p].own_subspace) parts[p].own_subspace = start->own_subspace[p];
     }
   } else if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
     say("trying per-part maps");
@@ -491,8 +491,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
         double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
         auto build = [&](bool similarity, PartData* own) {
           own->membership = parts[p].membership;
-          PartCandidate c = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, own);
-          if (!o.part_pca_subspace) own->own_subspace.reset();  // every rebuild solves in full
+          PartCandidate c = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, o.part_pca_subspace, own);
           own->y = Eigen::MatrixXd();  // the requantization below rebuilds every part's frames
           return c;
         };
@@ -586,7 +585,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       ParallelFor(which.size(), o.threads, [&](size_t i) {
         const size_t p = which[i];
         candidates[p] = BuildPart(a, *global_frames, subspace.get(), parts[p].own_alignment, parts[p].similarity,
-                                  budget, noise_step, &parts[p]);
+                                  budget, noise_step, o.part_pca_subspace, &parts[p]);
       });
     };
     build(cut);
@@ -689,7 +688,10 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       delta *= 0.5;
       if (attempt % 3 == 0) {
         try {
-          requantize(delta);  // redoes the PCAs: kmax may change
+          // Redoes the PCAs in full (kmax may change): no earlier subspace
+          // bounds what a finer file may need.
+          for (PartData& d : parts) d.own_subspace.reset();
+          requantize(delta);
         } catch (const Error&) {
           break;  // finer maps turn singular: nothing finer to try
         }

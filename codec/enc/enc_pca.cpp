@@ -193,9 +193,16 @@ bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* 
   double tail = 0;
   while (j > 0 && tail + std::max(0.0, pca.energy(j - 1)) <= floor) tail += std::max(0.0, pca.energy(--j));
   j = std::max<Eigen::Index>(j, 1);
-  if (j > m / 2 || j > pca.time.cols()) return false;
+  if (!SubspaceOfTimeVectors(pca.time, j, out)) return false;
+  out->z = y * out->v;
+  return true;
+}
+
+bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubspace* out) {
+  const Eigen::Index m = time.rows();
+  if (m < kPartialSolveSide || j < 1 || j > m / 2 || j > time.cols()) return false;
   out->v.resize(m, j + 1);
-  out->v.leftCols(j) = pca.time.leftCols(j);
+  out->v.leftCols(j) = time.leftCols(j);
   // Parts remove their own quantized means, which differ from the exact
   // ones by a constant per row: the constant direction keeps that inside.
   Eigen::VectorXd ones = Eigen::VectorXd::Constant(m, 1.0 / std::sqrt(double(m)));
@@ -207,7 +214,7 @@ bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* 
     out->v.conservativeResize(m, j);
   }
   out->v_sum = out->v.transpose() * Eigen::VectorXd::Ones(m);
-  out->z = y * out->v;
+  out->z.resize(0, 0);
   return true;
 }
 

@@ -59,6 +59,11 @@ struct TimeSubspace {
 // or there are too few frames to gain from it.
 bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out);
 
+// The subspace of the first j orthonormal time vectors (columns of `time`,
+// M rows) plus the constant direction, basis only (z left empty). False,
+// as above, for fewer than 128 frames or j over half of them.
+bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubspace* out);
+
 // PCA of rows Y_p whose projection z = Y_p V is given, with V a subspace's
 // basis and total = ||Y_p||^2. The first J entries of `energy` are the
 // eigenvalues within the subspace; one more entry holds what it misses, so

@@ -45,8 +45,9 @@ struct EncodeOptions {
   // (what it misses, at most 2 % of the error budget, is counted as error):
   // a J x J eigenproblem per part instead of M x M; parts with their own
   // maps solve in full once and then, when the maps are requantized, in the
-  // time subspace of that solve. Off: each part's own full PCA every time,
-  // for measuring what the shortcut costs (bench/results.md).
+  // time subspace of that solve (from 128 frames, when it spans at most half
+  // of them). Off: every part's full PCA every time, for measuring what the
+  // shortcuts cost (bench/results.md).
   bool part_pca_subspace = true;
   // Mean and basis arrays predicted from their mesh neighbours (predictor
   // 3, a version 4.0 file) wherever that compresses smaller; off: the 1.0
