@@ -97,8 +97,9 @@ TEST(MemoryAdvice, LargeBlocksAreAdvisedInsideThemselves) {
 
 TEST(MemoryAdvice, SmallAndEmptyBlocksAreLeftAlone) {
   mpca::enc::AdviseHugePages(nullptr, size_t(1) << 30);
-  // Under 32 MiB a block may live in a heap arena: no advice there.
-  std::vector<char> small(size_t(16) << 20);
+  // Under 8 MiB: no advice (the saving is small, and such a block often
+  // lives in a heap arena).
+  std::vector<char> small(size_t(6) << 20);
   mpca::enc::AdviseHugePages(small.data(), small.size());
   const Mapping m = MappingOf(small.data() + small.size() / 2);
   if (m.found) EXPECT_EQ(m.flags.find(" hg "), std::string::npos) << m.flags;

@@ -35,16 +35,20 @@ inline void ReturnFreedMemory() {
 #endif
 }
 
-// Call after allocating and before the first write. Only blocks of 32 MiB
-// and more are advised: glibc maps those on their own (its adaptive mmap
-// threshold stops at 32 MiB on 64-bit systems) and unmaps them on free, so
-// the advice ends with the block. A smaller block may come from a heap
-// arena, where the advice would outlive it and apply to whatever later
-// reuses that memory.
+// Call after allocating and before the first write. Blocks from 8 MiB are
+// advised. From 32 MiB glibc always maps a block on its own and unmaps it on
+// free, so the advice ends with the block; between 8 and 32 MiB a block may
+// come from a heap arena (glibc's mmap threshold adapts up to 32 MiB), and
+// there the advice outlives it: later allocations reusing that memory may
+// get huge pages too, which can round their resident size up to 2 MiB
+// pages. Measured, that costs nothing visible and the lower bound pays:
+// chickenCrossing's frames (29 MB) and its parts' are in that range, and
+// its default encode took 2.66-2.89 s against 2.97-3.37 s with a 32 MiB
+// bound (three runs each, same binary otherwise); peak RSS did not grow.
 inline void AdviseHugePages(void* data, size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  if (data == nullptr || bytes < (size_t(32) << 20)) return;
+  if (data == nullptr || bytes < (size_t(8) << 20)) return;
   const uintptr_t begin = (uintptr_t(data) + kHuge - 1) & ~(kHuge - 1);
   const uintptr_t end = (uintptr_t(data) + bytes) & ~(kHuge - 1);
   if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
