@@ -146,20 +146,16 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   d->mean = RemoveMean(d->y, share, noise_step);
   const int wanted = whole_mesh ? -1 : kMaxPartComponents;
   if (!own_alignment) d->own_subspace.reset();
-  if (own_alignment && d->own_subspace) {
-    // Rebuilt with its own maps requantized: in the subspace of its last
-    // full solve (own maps move the part out of the clip's subspace).
-    const Eigen::MatrixXd z = d->y * d->own_subspace->v;
-    d->pca = ProjectedPca(z, d->own_subspace->v, d->y.squaredNorm(), wanted, &d->bases);
-    const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
-    PartCandidate c{np, &d->pca, &d->bases, kmax, EstimateBits(d->mean) + EstimateBits(d->alignment), d->amplification};
-    if (noise_step > 0) c.fixed_distortion = (3.0 * np + double(d->alignment.runs) * m) * noise_step * noise_step / 12;
-    return c;
-  }
-  const bool projected = subspace && !own_alignment;  // own maps move the part out of the clip's subspace
+  // Own maps move the part out of the clip's subspace; rebuilt with them
+  // requantized, it is solved in the subspace of its own last full solve.
+  const bool own_projected = own_alignment && d->own_subspace;
+  const bool projected = subspace && !own_alignment;
   if (projected && subspace->z.rows() != global.y.rows())
     throw std::logic_error("BuildPart: the subspace has no projection of these frames");
-  if (projected) {
+  if (own_projected) {
+    const Eigen::MatrixXd z = d->y * d->own_subspace->v;
+    d->pca = ProjectedPca(z, d->own_subspace->v, d->y.squaredNorm(), wanted, &d->bases);
+  } else if (projected) {
     // The part's rows of the projected global frames, less its quantized
     // mean (a constant per row, which projects onto V^T 1).
     const Eigen::Index j = subspace->v.cols();
@@ -175,8 +171,8 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
     d->pca = ComputeGramPca(d->y, wanted);
   }
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
-  if (!projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
-  if (own_alignment && keep_subspace) {
+  if (!projected && !own_projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
+  if (own_alignment && keep_subspace && !own_projected) {
     // Kept for the rebuilds where it saves work (at least 128 frames, at
     // most half of them in the subspace), as the clip's subspace is.
     auto basis = std::make_shared<TimeSubspace>();
@@ -639,15 +635,14 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   StreamContents best_contents;
   double delta = alloc.delta;
   LayoutStart reached;
-  double last_budget = pca_budget;
+  double attempt_budget = pca_budget;  // the budget the latest attempt was allocated with
   for (PartData& d : parts) {
     reached.own_alignment.push_back(d.own_alignment ? 1 : 0);
     reached.similarity.push_back(d.similarity ? 1 : 0);
     reached.own_subspace.push_back(d.own_subspace);
   }
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
-    const double attempt_budget = pca_budget;
-    last_budget = pca_budget;
+    attempt_budget = pca_budget;
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
     uint32_t total_k = 0;
     contents.alignment = global_frames->alignment;
@@ -715,7 +710,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   if (best.bytes.empty()) {
     best = last;
     best_contents = contents;
-    reached.pca_budget = last_budget;
+    reached.pca_budget = attempt_budget;
     reached.noise_step = noise_step;
   }
   if (ended) *ended = std::move(reached);
