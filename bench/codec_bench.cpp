@@ -59,10 +59,12 @@ const std::vector<uint8_t>& Encoded() {
 
 // The same input without mesh prediction: the 1.0/2.0 layout v0.3.0 wrote,
 // so opening it measures what opening cost before version 4.
-const std::vector<uint8_t>& EncodedWithoutMeshPrediction() {
+// Without the coding tools of issue 14: the 2.0 layout v0.3.0 wrote.
+const std::vector<uint8_t>& EncodedWithoutCodingTools() {
   static const std::vector<uint8_t> bytes = [] {
     mpca::EncodeOptions o;
     o.mesh_prediction = false;
+    o.rans_coding = false;
     return mpca::Encode(Input(), o).bytes;
   }();
   return bytes;
@@ -336,9 +338,9 @@ void BM_RooflineMemcpy(benchmark::State& state) {
 }
 BENCHMARK(BM_RooflineMemcpy);
 
-// Arg 0: the default file; 1: the same input without mesh prediction.
+// Arg 0: the default file; 1: the same input without mesh prediction and rANS.
 void BM_DecoderCreate(benchmark::State& state) {
-  const std::vector<uint8_t>& file = state.range(0) == 0 ? Encoded() : EncodedWithoutMeshPrediction();
+  const std::vector<uint8_t>& file = state.range(0) == 0 ? Encoded() : EncodedWithoutCodingTools();
   mpca_decoder* d = nullptr;
   if (mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d) != MPCA_OK) {
     state.SkipWithError("the file does not open");

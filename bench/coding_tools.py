@@ -6,7 +6,9 @@ For every corpus entry at 0.5 % and 0.1 % KG, in one run: the default
 file's bytes per chunk type (read from the file itself), and the file
 size with each coding tool switched off, so each tool's gain is measured
 rather than assumed. Tools: mesh prediction of means and bases
-(`--no-mesh-prediction`, version 4.0 files).
+(`--no-mesh-prediction`, version 4.0 files), rANS residual coding
+(`--no-rans`, version 5.0 files), and both off (the 1.0 and 2.0 files of
+v0.3.0).
 
     python3 bench/coding_tools.py build            # needs build/mpca-enc
     python3 bench/coding_tools.py build --no-write # print only
@@ -25,7 +27,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
 
 TARGETS = ["0.5", "0.1"]
-TOOLS = [("mesh prediction", ["--no-mesh-prediction"])]
+TOOLS = [("mesh prediction", ["--no-mesh-prediction"]), ("rANS", ["--no-rans"]),
+         ("both", ["--no-mesh-prediction", "--no-rans"])]
 CHUNKS = ["TOPO", "ALGN", "PART", "MEAN", "BASE", "COEF", "PALN"]
 
 

@@ -14,6 +14,7 @@
 #include "codec/common/metrics.h"
 #include "codec/dec/dec_int_stream.h"
 #include "codec/dec/dec_model.h"
+#include "codec/enc/enc_rans.h"
 #include "codec/enc/enc_stream.h"
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_topology.h"
@@ -142,7 +143,7 @@ TEST(MeshPredictor, DecodesTheResidualsTheSpecDefines) {
   EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(bytes.data(), bytes.size()), 1, 6), MPCA_ERROR_MALFORMED);
   // Predictor 4 does not exist, even where 3 is allowed.
   const std::vector<uint8_t> four = MeshArray(residuals, 4);
-  EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(four.data(), four.size()), 1, 6, true), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(four.data(), four.size()), 1, 6, {true, true}), MPCA_ERROR_MALFORMED);
 }
 
 TEST(MeshPredictor, AdjacencyIgnoresTriangleOrderAndFirstCorner) {
@@ -157,7 +158,7 @@ TEST(MeshPredictor, AdjacencyIgnoresTriangleOrderAndFirstCorner) {
 // Every quantized array of a file with its chunk type, in file order.
 struct ArrayUse {
   uint32_t chunk;
-  uint8_t predictor;
+  uint8_t predictor, width;
 };
 std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
   std::vector<ArrayUse> out;
@@ -172,11 +173,11 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
       in.U32();
       in.Take(size_t(runs) * 4);
       const uint8_t predictor = in.U8();
-      in.U8();
+      const uint8_t width = in.U8();
       in.Take(in.U32());
       EXPECT_TRUE(in.ok());
       if (!in.ok()) break;
-      out.push_back({c.type, predictor});
+      out.push_back({c.type, predictor, width});
     }
   }
   return out;
@@ -186,47 +187,147 @@ uint16_t Major(const std::vector<uint8_t>& file) { return uint16_t(file[8] | fil
 
 TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   // 1.0: predictors 0 and 1; 2.0: 0 to 2; 4.0: 0 to 2, and 3 in MEAN and
-  // BASE arrays only. Files of every version the encoder writes.
+  // BASE arrays only; 5.0: as 4.0, and width 8 in any array. Widths 0, 1,
+  // 2 and 4 everywhere. Files of every version the encoder writes.
   std::vector<std::vector<uint8_t>> files;
   for (corpus::Family f : {corpus::Family::kWaves, corpus::Family::kFlag, corpus::Family::kBiped}) {
     const Animation a = corpus::GenerateFamily(f, {16, 40, 30.0});
-    for (bool mesh : {true, false}) {
-      EncodeOptions o;
-      o.mesh_prediction = mesh;
-      files.push_back(EncodeMotion(a, o).bytes);  // parts
-      o.method = Method::kPca;
-      files.push_back(Encode(a, o).bytes);  // one part
-    }
+    for (bool mesh : {true, false})
+      for (bool rans : {true, false}) {
+        EncodeOptions o;
+        o.mesh_prediction = mesh;
+        o.rans_coding = rans;
+        files.push_back(EncodeMotion(a, o).bytes);  // parts
+        o.method = Method::kPca;
+        files.push_back(Encode(a, o).bytes);  // one part
+      }
   }
   std::set<uint16_t> majors;
-  int mesh_arrays = 0;
+  int mesh_arrays = 0, rans_arrays = 0;
   for (const auto& file : files) {
     const uint16_t major = Major(file);
     majors.insert(major);
-    int uses = 0;
+    int uses = 0, coded = 0;
     for (const ArrayUse& u : Arrays(file)) {
       const bool vertex_array = u.chunk == format::kChunkMean || u.chunk == format::kChunkBases;
-      const int allowed = major == 1 ? 1 : major == 4 && vertex_array ? 3 : 2;
+      const int allowed = major == 1 ? 1 : (major == 4 || major == 5) && vertex_array ? 3 : 2;
       EXPECT_LE(int(u.predictor), allowed) << "version " << major;
+      const bool width_ok = u.width == 0 || u.width == 1 || u.width == 2 || u.width == 4 ||
+                            (major == 5 && u.width == format::kWidthRans);
+      EXPECT_TRUE(width_ok) << "width " << int(u.width) << " in version " << major;
       uses += u.predictor == format::kPredictMesh ? 1 : 0;
+      coded += u.width == format::kWidthRans ? 1 : 0;
     }
-    // A 4.0 file is written only where some array takes mesh prediction.
+    // A 5.0 file is written only where some array takes width 8; a 4.0
+    // file only where some array takes mesh prediction and none width 8.
+    if (major == 5) EXPECT_GT(coded, 0);
     if (major == 4) EXPECT_GT(uses, 0);
     mesh_arrays += uses;
+    rans_arrays += coded;
   }
-  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4}));
+  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5}));
   EXPECT_GT(mesh_arrays, 0);
+  EXPECT_GT(rans_arrays, 0);
 }
 
-// What a user relies on: a version 4 file, of parts or of one part,
+// A 4.0 file with every array of widths 1, 2 and 4 recoded as width 8:
+// its zstd planes unpacked here (libzstd, not the decoder), the codes
+// packed by the encoder's rANS, and the file relabelled 5.0.
+std::vector<uint8_t> RecodedAsRans(const std::vector<uint8_t>& v4, int* recoded) {
+  test::RawFile raw = test::SplitChunks(v4);
+  *recoded = 0;
+  for (test::RawChunk& c : raw.chunks) {
+    if (c.type != format::kChunkMean && c.type != format::kChunkBases && c.type != format::kChunkCoefficients &&
+        c.type != format::kChunkAlignment && c.type != format::kChunkPartAlignment && c.type != format::kChunkParts)
+      continue;
+    format::ByteReader in(c.payload.data(), c.payload.size());
+    format::ByteWriter out;
+    if (c.type == format::kChunkParts) {
+      const uint32_t count = in.U32();
+      out.U32(count);
+      const uint8_t* entries = in.Take(size_t(count) * 9);
+      out.Bytes(entries, size_t(count) * 9);
+    }
+    while (in.remaining() > 0) {
+      const uint32_t runs = in.U32(), run_length = in.U32();
+      out.U32(runs);
+      out.U32(run_length);
+      out.Bytes(in.Take(size_t(runs) * 4), size_t(runs) * 4);
+      const uint8_t predictor = in.U8(), width = in.U8();
+      const uint32_t size = in.U32();
+      const uint8_t* packed = in.Take(size);
+      EXPECT_TRUE(in.ok());
+      if (!in.ok()) return {};
+      out.U8(predictor);
+      if (width == 0) {
+        out.U8(0);
+        out.U32(0);
+        continue;
+      }
+      const size_t count = size_t(runs) * run_length;
+      std::vector<uint8_t> planes(count * width);
+      EXPECT_EQ(ZSTD_decompress(planes.data(), planes.size(), packed, size), planes.size());
+      std::vector<uint32_t> codes(count, 0);
+      for (size_t i = 0; i < count; ++i)
+        for (uint32_t b = 0; b < width; ++b) codes[i] |= uint32_t(planes[b * count + i]) << (8 * b);
+      const std::vector<uint8_t> rans = enc::RansPack(codes, runs, run_length);
+      out.U8(format::kWidthRans);
+      out.U32(uint32_t(rans.size()));
+      out.Bytes(rans.data(), rans.size());
+      ++*recoded;
+    }
+    c.payload = out.Take();
+  }
+  raw.header[8] = 5;
+  return test::JoinChunks(raw);
+}
+
+// Width 8 codes the same integers as zstd: a 4.0 file whose arrays are all
+// recoded as width 8 decodes to bit-identical frames (the zstd file is the
+// reference), for a single-part and a parts file with every array kind
+// (global and part maps, part table, predictors 1 to 3).
+TEST(Rans, RecodedFilesDecodeExactlyAsTheirZstdOriginals) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kFlag, {16, 40, 30.0});
+  std::set<uint32_t> chunks;
+  for (bool parts : {false, true}) {
+    SCOPED_TRACE(parts ? "parts" : "one part");
+    EncodeOptions o;
+    o.align = parts ? Alignment::kSimilarity : Alignment::kAffine;
+    o.rans_coding = false;
+    const std::vector<uint8_t> zstd = (parts ? EncodeMotion(a, o) : EncodePca(a, o)).bytes;
+    ASSERT_EQ(Major(zstd), 4);
+    int recoded = 0;
+    const std::vector<uint8_t> rans = RecodedAsRans(zstd, &recoded);
+    for (const ArrayUse& u : Arrays(rans))
+      if (u.width == format::kWidthRans) chunks.insert(u.chunk);
+    EXPECT_GE(recoded, 5);
+    const Animation x = DecodeAnimation(zstd, "zstd"), y = DecodeAnimation(rans, "rans");
+    ASSERT_EQ(x.positions.size(), y.positions.size());
+    EXPECT_EQ(std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(float)), 0);
+    // Relabelled 4.0, the recoded file is refused: width 8 is version 5's.
+    std::vector<uint8_t> relabelled = rans;
+    relabelled[8] = 4;
+    mpca_decoder* d = nullptr;
+    EXPECT_EQ(mpca_decoder_create(relabelled.data(), relabelled.size(), nullptr, nullptr, &d), MPCA_ERROR_MALFORMED);
+    mpca_decoder_destroy(d);
+  }
+  EXPECT_EQ(chunks, (std::set<uint32_t>{format::kChunkMean, format::kChunkBases, format::kChunkCoefficients,
+                                        format::kChunkAlignment, format::kChunkPartAlignment, format::kChunkParts}));
+}
+
+// What a user relies on: a version 4 or 5 file, of parts or of one part,
 // decodes to the input within the target, with the input's triangles.
-TEST(MeshPredictor, Version4FilesMeetTheTargetAgainstTheInput) {
-  for (bool parts : {true, false}) {
+TEST(MeshPredictor, Version4And5FilesMeetTheTargetAgainstTheInput) {
+  for (bool parts : {true, false})
+  for (bool rans : {false, true}) {
+    SCOPED_TRACE(std::string(parts ? "parts" : "one part") + (rans ? ", rANS" : ""));
     const Animation a = corpus::GenerateFamily(corpus::Family::kWaves, {16, 40, 30.0});
     EncodeOptions o;
     o.target_error = 0.2;
+    o.rans_coding = rans;
     const EncodeResult r = parts ? EncodeMotion(a, o) : EncodePca(a, o);
-    ASSERT_EQ(Major(r.bytes), 4) << (parts ? "parts" : "one part");
+    const int major = rans ? 5 : 4;
+    ASSERT_EQ(Major(r.bytes), major);
     const Animation back = DecodeAnimation(r.bytes, "v4");
     EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, o.target_error);
     EXPECT_EQ(enc::CanonicalTriangles(back.triangles), enc::CanonicalTriangles(a.triangles));
@@ -235,7 +336,7 @@ TEST(MeshPredictor, Version4FilesMeetTheTargetAgainstTheInput) {
     mpca_info info;
     mpca_decoder_info(d, &info);
     mpca_decoder_destroy(d);
-    EXPECT_EQ(info.version_major, 4);
+    EXPECT_EQ(info.version_major, major);
     EXPECT_EQ(info.part_count > 1, parts);
   }
 }
@@ -245,7 +346,9 @@ TEST(MeshPredictor, Version4FilesMeetTheTargetAgainstTheInput) {
 // a version 3 window (spec 4.10: a window is a 1.0 or 2.0 stream).
 TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
   const Animation a = corpus::GenerateFamily(corpus::Family::kWaves, {16, 40, 30.0});
-  const std::vector<uint8_t> v4 = EncodeMotion(a, EncodeOptions()).bytes;
+  EncodeOptions no_rans;
+  no_rans.rans_coding = false;
+  const std::vector<uint8_t> v4 = EncodeMotion(a, no_rans).bytes;
   ASSERT_EQ(Major(v4), 4);
   auto open = [](const std::vector<uint8_t>& bytes) {
     mpca_decoder* d = nullptr;
@@ -281,6 +384,8 @@ TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
   const int wind = test::FindChunk(windows, format::kChunkWindow);
   ASSERT_GE(wind, 0);
   windows.chunks[size_t(wind)].payload.at(8) = 4;  // the inner stream's major version
+  EXPECT_EQ(open(test::JoinChunks(windows)), MPCA_ERROR_MALFORMED);
+  windows.chunks[size_t(wind)].payload.at(8) = 5;  // nor a 5.0 stream
   EXPECT_EQ(open(test::JoinChunks(windows)), MPCA_ERROR_MALFORMED);
 }
 
@@ -387,24 +492,41 @@ TEST(MeshPredictor, OnePartInAnotherOrderDecodesToItsVertices) {
           << "element " << j << " (vertex " << order[j] << ")";
 }
 
-TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {
-  MPCA_REQUIRE_CORPUS();
-  // bench/results.md "Coding tools" has every entry; these two are a
-  // character of parts and a single connected mesh.
+// Encodes two corpus entries (a character of parts, a single connected
+// mesh) with `base` options, then with `off` applied too, and checks that
+// the first file is a `major` file that meets the target on the input and
+// is at most `bar` of the second's size.
+void ExpectSmallerWith(EncodeOptions base, void (*off)(EncodeOptions*), int major, double bar) {
   for (const char* entry : {"chickenCrossing", "horse-gallop"}) {
-    const Animation a =
-        io::ReadAnimation(test::SharedCorpus() + "/" + entry + "/" + entry + ".pc2", {});
-    EncodeOptions o;
-    const EncodeResult with = Encode(a, o);
-    o.mesh_prediction = false;
-    const EncodeResult without = Encode(a, o);
+    const Animation a = io::ReadAnimation(test::SharedCorpus() + "/" + entry + "/" + entry + ".pc2", {});
+    const EncodeResult with = Encode(a, base);
+    EncodeOptions without_tool = base;
+    off(&without_tool);
+    const EncodeResult without = Encode(a, without_tool);
     ASSERT_TRUE(with.target_met && without.target_met) << entry;
     const Animation back = DecodeAnimation(with.bytes, entry);
-    EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, o.target_error) << entry;
-    EXPECT_EQ(Major(with.bytes), 4) << entry;
-    // Measured 0.85 and 0.88 (bench/results.md); the bar leaves room.
-    EXPECT_LE(double(with.bytes.size()), 0.93 * double(without.bytes.size())) << entry;
+    EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, base.target_error) << entry;
+    EXPECT_EQ(Major(with.bytes), major) << entry;
+    EXPECT_LE(double(with.bytes.size()), bar * double(without.bytes.size())) << entry;
   }
+}
+
+TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {
+  MPCA_REQUIRE_CORPUS();
+  // bench/results.md "Coding tools" has every entry. Mesh prediction alone
+  // (rANS off in both): measured 0.85 and 0.88; the bar leaves room.
+  EncodeOptions o;
+  o.rans_coding = false;
+  ExpectSmallerWith(o, [](EncodeOptions* x) { x->mesh_prediction = false; }, 4, 0.93);
+}
+
+TEST(CodingTools, RansMakesCorpusFilesSmaller) {
+  MPCA_REQUIRE_CORPUS();
+  // At 0.1 %, where the residuals are widest: measured 0.94 and 0.95 by
+  // hand; the bar leaves room for the step search's landing jitter.
+  EncodeOptions o;
+  o.target_error = 0.1;
+  ExpectSmallerWith(o, [](EncodeOptions* x) { x->rans_coding = false; }, 5, 0.98);
 }
 
 }  // namespace

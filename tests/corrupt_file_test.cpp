@@ -92,6 +92,12 @@ TEST_P(EachFile, EveryBitFlipIsRefusedWithCrcChecking) {
       // Only the minor version (bytes 10-11) is outside every check: a
       // newer minor version must decode.
       if (i == 10 || i == 11) continue;
+      // A 4.0 file relabelled 5.0 is a valid 5.0 file: version 5 only adds
+      // width 8 to version 4 (spec section 2).
+      if (i == 8 && file[8] == 4 && bad[8] == 5) {
+        EXPECT_EQ(s, MPCA_OK);
+        continue;
+      }
       ASSERT_NE(s, MPCA_OK) << "byte " << i << " bit " << bit;
     }
   std::printf("[ cases    ] %zu single-bit flips, CRC on\n", cases);
@@ -301,13 +307,12 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
                          ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca", "flag-v4.0.mpca",
-                                           "waves-parts-v4.0.mpca"),
+                                           "waves-parts-v4.0.mpca", "quadruped-r12f40-v5.0.mpca", "biped-r16f60-maps-v5.0.mpca"),
                          [](const auto& info) {
                            const std::string name = info.param;
-                           return name.find("v1") != std::string::npos   ? std::string("v1")
-                                  : name.find("v2") != std::string::npos ? std::string("v2")
-                                  : name.find("parts") != std::string::npos ? std::string("v4_parts")
-                                                                           : std::string("v4_one_part");
+                           const std::string v = name.substr(name.rfind("-v") + 2, 1);
+                           return "v" + v + (v == "1" || v == "2" ? ""
+                                             : name.find("parts") != std::string::npos ? "_parts" : name.find("maps") != std::string::npos ? "_maps" : "_one_part");
                          });
 
 // Where spec and decoder disagreed (issue 11), the spec's rule, each case

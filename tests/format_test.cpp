@@ -1,5 +1,6 @@
 // The container and bitstream as specified in spec/mpca_format.md: bytes
 // as written, and every malformed input refused with a status code.
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -327,13 +328,20 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
   for (const auto& entry : fs::directory_iterator(dir)) {
     if (entry.path().extension() != ".mpca") continue;
     // creature*: the test creatures; otherwise the file name starts with the
-    // generator family it was written from, at mpca-gen's defaults.
+    // generator family it was written from, at mpca-gen's defaults, or at
+    // `--resolution R --frames F` where the next field is rRfF.
     const std::string name = entry.path().filename().string();
     const bool medium = name.find("medium") != std::string::npos;
+    corpus::FamilyOptions options;
+    const size_t dash = name.find('-');
+    unsigned resolution = 0, frames = 0;
+    if (std::sscanf(name.c_str() + dash, "-r%uf%u-", &resolution, &frames) == 2) {
+      options.resolution = resolution;
+      options.frames = frames;
+    }
     const Animation original = name.rfind("creature", 0) == 0
                                    ? (medium ? test::MediumCreature() : test::SmallCreature())
-                                   : corpus::GenerateFamily(corpus::FamilyFromName(name.substr(0, name.find('-'))),
-                                                            corpus::FamilyOptions());
+                                   : corpus::GenerateFamily(corpus::FamilyFromName(name.substr(0, dash)), options);
     const std::vector<uint8_t> bytes = io::ReadFileBytes(entry.path().string());
     Animation decoded = DecodeAnimation(bytes, entry.path().string());
     ASSERT_EQ(decoded.vertex_count, original.vertex_count);
@@ -473,7 +481,8 @@ TEST(Versions, Version1FilesUseOnlyVersion1Predictors) {
       EncodeOptions o;
       o.method = Method::kPca;
       o.align = align;
-      o.mesh_prediction = false;  // else a 4.0 file wherever mesh prediction is smaller
+      o.mesh_prediction = false;  // else a 4.0 or 5.0 file wherever mesh prediction or rANS is smaller
+      o.rans_coding = false;
       files.push_back(Encode(corpus::GenerateFamily(f, {10, 30, 30.0}), o).bytes);
     }
   int arrays = 0;

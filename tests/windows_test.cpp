@@ -87,9 +87,9 @@ TEST(Windows, DefaultKeepsSequencesUpTo1024FramesWhole) {
   EXPECT_EQ(enc::ChooseWindow(300, 0), 0u);
   EXPECT_EQ(enc::ChooseWindow(300, 300), 0u);  // one window is the whole sequence
   EXPECT_EQ(enc::WindowLengths(1025, 512), (std::vector<uint32_t>{342, 342, 341}));
-  // A default encode of the 300-frame walk is not windowed: a 1.0 or 2.0 file.
+  // A default encode of the 300-frame walk is not windowed (not version 3).
   const std::vector<uint8_t> whole = Encode(Walk(), {}).bytes;
-  EXPECT_LT(whole[8], 3);
+  EXPECT_NE(whole[8], 3);
 }
 
 TEST(Windows, WholeSequenceMeetsTheTargetOnTheDecodedFile) {

@@ -66,8 +66,12 @@ int main(int argc, char** argv) {
                "for a part with its own maps, that of its first solve) (slower; for comparison)");
   bool no_mesh_prediction = false;
   app.add_flag("--no-mesh-prediction", no_mesh_prediction,
-               "do not predict means and bases from their mesh neighbours (writes a 1.0 or 2.0 file that decoders of "
-               "mpca 0.3 read; default: used where it is smaller, a version 4.0 file)");
+               "do not predict means and bases from their mesh neighbours (default: used where it is smaller, a "
+               "version 4.0 or 5.0 file; with --no-rans too, a 1.0 or 2.0 file that decoders of mpca 0.3 read)");
+  bool no_rans = false;
+  app.add_flag("--no-rans", no_rans,
+               "code residuals with zstd only, not rANS (default: rANS in every array where it is smaller, a version "
+               "5.0 file)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -121,6 +125,7 @@ int main(int argc, char** argv) {
     options.smooth_boundaries = !no_smooth;
     options.part_pca_subspace = !exact_part_pca;
     options.mesh_prediction = !no_mesh_prediction;
+    options.rans_coding = !no_rans;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

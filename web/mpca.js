@@ -386,10 +386,103 @@ class Budget {
 // ---------------------------------------------------------------------------
 // Quantized array (section 3)
 
+// Width 8 (section 3.1): the R x L zigzag codes of the rANS payload
+// bytes[start, end), as a Uint32Array; every defect is ENTROPY.
+function ransCodes(bytes, start, end, R, L, budget) {
+  let p = start;
+  const byte = () => {
+    if (p >= end) fail(Status.ENTROPY, 'rANS payload cut short');
+    return bytes[p++];
+  };
+  const mode = byte();
+  if (mode > 2) fail(Status.ENTROPY, `rANS mode ${mode}`);
+  const C = mode === 0 ? 1 : mode === 1 ? 7 : 21;
+  budget.charge(4096 * C);
+  const slots = new Uint8Array(4096 * C);
+  const freq = new Uint16Array(59 * C), first = new Uint16Array(59 * C);
+  const used = new Uint8Array(C);
+  for (let c = 0; c < C; c++) {
+    const n = byte();
+    if (n === 255 && c > 0) { // context c shares context c - 1's table
+      used[c] = used[c - 1];
+      freq.copyWithin(59 * c, 59 * (c - 1), 59 * c);
+      first.copyWithin(59 * c, 59 * (c - 1), 59 * c);
+      slots.copyWithin(4096 * c, 4096 * (c - 1), 4096 * c);
+      continue;
+    }
+    if (n > 59) fail(Status.ENTROPY, `rANS table of ${n} tokens`);
+    used[c] = n > 0 ? 1 : 0;
+    let cum = 0;
+    for (let t = 0; t < n; t++) {
+      let f = byte();
+      if (f >= 128) {
+        const hi = byte();
+        if (hi >= 128) fail(Status.ENTROPY, 'rANS frequency over two bytes');
+        f = (f - 128) + 128 * hi;
+      }
+      if (f > 4096 - cum) fail(Status.ENTROPY, 'rANS frequencies over 4096');
+      freq[59 * c + t] = f;
+      first[59 * c + t] = cum;
+      slots.fill(t, 4096 * c + cum, 4096 * c + cum + f);
+      cum += f;
+    }
+    if (n > 0 && cum !== 4096) fail(Status.ENTROPY, 'rANS frequencies do not sum to 4096');
+  }
+  const rawSize = (byte() | (byte() << 8) | (byte() << 16) | (byte() << 24)) >>> 0;
+  if (rawSize > end - p) fail(Status.ENTROPY, 'rANS extra bits cut short');
+  const raw = p;
+  p += rawSize;
+  let x = (byte() | (byte() << 8) | (byte() << 16) | (byte() << 24)) >>> 0;
+  if (x < 0x800000 || x >= 0x80000000) fail(Status.ENTROPY, 'rANS state out of range');
+  const rawBits = 8 * rawSize;
+  let bit = 0;
+  const codes = new Uint32Array(R * L);
+  for (let run = 0; run < R; run++) {
+    let t1 = 0, t2 = 0;
+    for (let j = 0; j < L; j++) {
+      let c = 0;
+      if (mode >= 1) {
+        const s = Math.min(t1, 15) + Math.min(t2, 15);
+        c = s <= 2 ? s : s <= 4 ? 3 : s <= 7 ? 4 : s <= 11 ? 5 : 6;
+        if (mode === 2 && run > 0) {
+          // the token of the same element in the run before
+          const za = codes[(run - 1) * L + j];
+          const ta = za < 32 ? za : 26 + (32 - Math.clz32(za));
+          c += ta === 0 ? 0 : ta <= 2 ? 7 : 14;
+        }
+      }
+      if (!used[c]) fail(Status.ENTROPY, `rANS context ${c} has no table`);
+      const slot = x & 4095;
+      const t = slots[4096 * c + slot];
+      x = freq[59 * c + t] * (x >>> 12) + slot - first[59 * c + t]; // < 2^31
+      while (x < 0x800000) {
+        if (p >= end) fail(Status.ENTROPY, 'rANS stream cut short');
+        x = (x << 8) | bytes[p++];
+      }
+      let z = t;
+      if (t >= 32) {
+        const n = t - 27;
+        if (rawBits - bit < n) fail(Status.ENTROPY, 'rANS extra bits cut short');
+        let extra = 0;
+        for (let k = 0; k < n; k++, bit++) extra += ((bytes[raw + (bit >>> 3)] >>> (bit & 7)) & 1) * 2 ** k;
+        z = 2 ** n + extra;
+      }
+      codes[run * L + j] = z;
+      t2 = t1;
+      t1 = t;
+    }
+  }
+  if (x !== 0x800000 || p !== end) fail(Status.ENTROPY, 'rANS stream does not end where its state does');
+  if (rawSize !== Math.ceil(bit / 8)) fail(Status.ENTROPY, 'rANS extra bits of the wrong size');
+  if (bit % 8 && (bytes[raw + (bit >>> 3)] >>> (bit % 8)) !== 0) fail(Status.ENTROPY, 'rANS padding bits not zero');
+  budget.release(4096 * C);
+  return codes;
+}
+
 // Reads one quantized array of R runs of L values from reader r; returns the
 // dequantized values (Float32Array, run-major) charged to budget. `mesh`:
 // predictor 3 context ({lists: {offsets, entries}}) when allowed, else null.
-function readQuantized(r, R, L, budget, mesh) {
+function readQuantized(r, R, L, budget, mesh, rans) {
   const runs = r.u32();
   const runLength = r.u32();
   if (runs !== R || runLength !== L) fail(Status.MALFORMED, `quantized array is ${runs}x${runLength}, expected ${R}x${L}`);
@@ -407,7 +500,9 @@ function readQuantized(r, R, L, budget, mesh) {
   const predictor = r.u8();
   if (predictor > 3 || (predictor === 3 && !mesh)) fail(Status.MALFORMED, `predictor ${predictor}`);
   const width = r.u8();
-  if (width !== 0 && width !== 1 && width !== 2 && width !== 4) fail(Status.MALFORMED, `residual width ${width}`);
+  if (width !== 0 && width !== 1 && width !== 2 && width !== 4 && !(width === 8 && rans)) {
+    fail(Status.MALFORMED, `residual width ${width}`);
+  }
   const packedSize = r.u32();
   r.need(packedSize);
   const packedStart = r.pos;
@@ -415,9 +510,17 @@ function readQuantized(r, R, L, budget, mesh) {
   r.pos = packedEnd;
   const count = R * L;
   let planes = null;
+  let codes = null;
   if (width === 0) {
     if (packedSize !== 0) fail(Status.MALFORMED, 'width 0 with packed data');
     checkSteps();
+  } else if (width === 8) {
+    checkSteps(); // the rANS payload is examined only as it is decoded
+    budget.charge(4 * count); // the table, before the scratch
+    budget.charge(4 * count); // the codes (scratch)
+    codes = ransCodes(r.bytes, packedStart, packedEnd, R, L, budget);
+    budget.release(4 * count);
+    budget.release(4 * count);
   } else {
     const expected = count * width;
     const frame = parseZstdFrame(r.bytes, packedStart, packedEnd, expected);
@@ -432,7 +535,13 @@ function readQuantized(r, R, L, budget, mesh) {
   // Integers: zigzag residuals, then the predictor, per run.
   budget.charge(4 * count);
   const values = new Int32Array(count);
-  if (planes) {
+  if (codes) {
+    for (let i = 0; i < count; i++) {
+      const z = codes[i];
+      values[i] = (z >>> 1) ^ -(z & 1);
+    }
+    codes = null;
+  } else if (planes) {
     if (width === 1) {
       for (let i = 0; i < count; i++) {
         const z = planes[i];
@@ -717,20 +826,22 @@ function similarityMap(q, out, at) {
 }
 
 // ---------------------------------------------------------------------------
-// Stream decoding: version 1, 2, 4 streams (a whole file, or a window's stream).
+// Stream decoding: version 1, 2, 4, 5 streams (a whole file, or a window's stream).
 
 // ctx: { bytes, view, budget, limits, draco, inner: null | {N, T, fps, M} , tris }
 function decodeModelStream(ctx, start, end, inner) {
   const { bytes, view, budget, limits } = ctx;
-  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 4);
+  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 5);
   if (inner && major === 3) fail(Status.MALFORMED, 'a version 3 stream inside a window');
   const chunks = walkChunks(bytes, start + 12, end, KNOWN_TYPES, null, null);
   const byType = new Map();
   for (const c of chunks) byType.set(c.type, c);
-  if (inner && major === 4) fail(Status.MALFORMED, 'a version 4 stream inside a window');
+  if (inner && (major === 4 || major === 5)) fail(Status.MALFORMED, `a version ${major} stream inside a window`);
   if (inner && (byType.has('TOPO') || byType.has('META'))) fail(Status.MALFORMED, 'TOPO or META inside a window');
   // Step 3: required chunks, then chunks the version does not allow.
-  const parts2 = major === 2 || major === 4;
+  const parts2 = major === 2 || major === 4 || major === 5;
+  const rans = major === 5; // width 8 in any array (section 3.1)
+  ctx.rans = rans;
   const required = inner ? ['HEAD', 'MEAN', 'BASE', 'COEF'] : ['HEAD', 'TOPO', 'MEAN', 'BASE', 'COEF'];
   if (parts2) required.push('PART');
   for (const t of required) if (!byType.has(t)) fail(Status.MISSING_CHUNK, `no ${t} chunk`);
@@ -757,7 +868,7 @@ function decodeModelStream(ctx, start, end, inner) {
   if (head.aligned) {
     const c = byType.get('ALGN');
     const r = new Reader(bytes, view, c.start, c.end);
-    const planar = readQuantized(r, 12, M, budget, null);
+    const planar = readQuantized(r, 12, M, budget, null, rans);
     r.expectEnd('ALGN');
     globalMaps = planarToFrameMajor(planar, 12, M, budget);
   }
@@ -771,9 +882,9 @@ function decodeModelStream(ctx, start, end, inner) {
     const w = new Float32Array(N).fill(1);
     parts = [{ n: N, k: K, flags: 0, ids, weights: w, shared: false }];
   }
-  // Mesh prediction context (version 4).
+  // Mesh prediction context (versions 4 and 5).
   let nb = null;
-  if (major === 4) {
+  if (major === 4 || major === 5) {
     nb = ctx.neighbours || (ctx.neighbours = buildNeighbours(N, tris, budget));
   }
   const rMean = new Reader(bytes, view, byType.get('MEAN').start, byType.get('MEAN').end);
@@ -786,12 +897,12 @@ function decodeModelStream(ctx, start, end, inner) {
       budget.addWork(3 * (p.k + 1) * lists.pairs);
       mesh = { lists };
     }
-    const mean = readQuantized(rMean, 3, p.n, budget, mesh);
+    const mean = readQuantized(rMean, 3, p.n, budget, mesh, rans);
     p.mean = planarToInterleaved(mean, 1, p.n, budget)[0];
-    const base = readQuantized(rBase, 3 * p.k, p.n, budget, mesh);
+    const base = readQuantized(rBase, 3 * p.k, p.n, budget, mesh, rans);
     p.bases = planarToInterleaved(base, p.k, p.n, budget);
     if (mesh) budget.release(mesh.lists.bytes);
-    const coef = readQuantized(rCoef, p.k, M, budget, null);
+    const coef = readQuantized(rCoef, p.k, M, budget, null, rans);
     p.coefficients = planarToFrameMajor(coef, p.k, M, budget);
   }
   rMean.expectEnd('MEAN');
@@ -807,7 +918,7 @@ function decodeModelStream(ctx, start, end, inner) {
     for (const p of parts) {
       if (!(p.flags & 1)) continue;
       if (p.flags & 2) {
-        const planar = readQuantized(r, 7, M, budget, null);
+        const planar = readQuantized(r, 7, M, budget, null, rans);
         const maps = budget.f32(12 * M);
         const q = new Float64Array(7);
         for (let k = 0; k < M; k++) {
@@ -818,7 +929,7 @@ function decodeModelStream(ctx, start, end, inner) {
         budget.release(4 * planar.length);
         p.maps = maps;
       } else {
-        const planar = readQuantized(r, 12, M, budget, null);
+        const planar = readQuantized(r, 12, M, budget, null, rans);
         p.maps = planarToFrameMajor(planar, 12, M, budget);
       }
     }
@@ -887,8 +998,8 @@ function readPartTable(ctx, c, N, M, K) {
   if (ksum !== K) fail(Status.MALFORMED, 'the parts\' component counts do not sum to K');
   if (total < N) fail(Status.MALFORMED, 'fewer memberships than vertices');
   budget.charge(8 * total);
-  const ids = readQuantized(r, 1, total, budget, null);
-  const weights = readQuantized(r, 1, total, budget, null);
+  const ids = readQuantized(r, 1, total, budget, null, ctx.rans);
+  const weights = readQuantized(r, 1, total, budget, null, ctx.rans);
   r.expectEnd('PART');
   // ids: integers in [0, N), distinct within a part
   budget.charge(4 * N);
@@ -1490,7 +1601,7 @@ export async function createDecoder(bytes, options = {}) {
 function openSync(bytes, limits, draco) {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const ctx = { bytes, view, limits, budget: new Budget(limits), draco, tris: null, neighbours: null };
-  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 4);
+  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 5);
   let head, tris, metadata, windowsInternal, aligned, K, partCount, method;
   if (major === 3) {
     const f = decodeWindowedFile(ctx);

@@ -8,6 +8,7 @@
 #include <zstd.h>
 
 #include "codec/common/mesh_neighbours.h"
+#include "codec/dec/dec_rans.h"
 #include "format/format_shared.h"
 
 namespace mpca::dec {
@@ -33,7 +34,8 @@ struct Layout {
   uint32_t packed_size = 0;
 };
 
-mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_length, bool mesh_allowed, Layout* l) {
+mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_length, const ArrayRules& rules,
+                       Layout* l) {
   uint32_t stored_runs = in.U32();
   uint32_t stored_length = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
@@ -44,12 +46,15 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
   l->width = in.U8();
   l->packed_size = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
-  const uint8_t max_predictor = mesh_allowed ? format::kPredictMesh : format::kPredictLinear;
-  if (l->predictor > max_predictor || l->width > format::kMaxStreamWidth || l->width == 3)
-    return MPCA_ERROR_MALFORMED;
+  const uint8_t max_predictor = rules.mesh ? format::kPredictMesh : format::kPredictLinear;
+  const bool width_ok = (l->width <= format::kMaxStreamWidth && l->width != 3) ||
+                        (rules.rans && l->width == format::kWidthRans);
+  if (l->predictor > max_predictor || !width_ok) return MPCA_ERROR_MALFORMED;
   l->packed = in.Take(l->packed_size);
   if (!l->packed && l->packed_size) return MPCA_ERROR_TRUNCATED;
   if (l->width == 0) return l->packed_size == 0 ? MPCA_OK : MPCA_ERROR_MALFORMED;
+  // Width 8: the rANS payload is examined only as it is decoded (ENTROPY).
+  if (l->width == format::kWidthRans) return MPCA_OK;
   // The zstd frame must declare exactly count * width bytes; a declared size
   // is also what stops a small frame from expanding into a memory bomb.
   unsigned long long declared = ZSTD_getFrameContentSize(l->packed, l->packed_size);
@@ -64,17 +69,58 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
   return MPCA_OK;
 }
 
+// Values from the residuals' zigzag codes (code(index) for element
+// index) by the array's predictor, times the run's step.
+template <class Code>
+mpca_status Reconstruct(uint32_t runs, uint32_t run_length, uint8_t predictor, const MeshLists* mesh,
+                        const float* step, Memory& memory, float* out, Code code) {
+  if (predictor == format::kPredictMesh) {
+    // A run's decoded integers, which later elements' predictions average.
+    Scratch run_values{memory};
+    int32_t* values = memory.Array<int32_t>(run_length);
+    run_values.p = values;
+    if (!values) return memory.status();
+    for (uint32_t r = 0; r < runs; ++r) {
+      uint32_t previous = 0;
+      for (uint32_t i = 0; i < run_length; ++i) {
+        const uint64_t index = uint64_t(r) * run_length + i;
+        const uint32_t first = mesh->offsets[i];
+        const uint32_t value = uint32_t(Unzigzag(code(index))) +
+                               MeshPrediction(values, mesh->indices + first, mesh->offsets[i + 1] - first, previous);
+        values[i] = int32_t(value);
+        previous = value;
+        out[index] = float(int32_t(value)) * step[r];
+      }
+    }
+    return MPCA_OK;
+  }
+  for (uint32_t r = 0; r < runs; ++r) {
+    // Wrapping arithmetic: a hostile stream cannot overflow.
+    uint32_t previous = 0, before = 0;
+    for (uint32_t i = 0; i < run_length; ++i) {
+      uint64_t index = uint64_t(r) * run_length + i;
+      uint32_t value = uint32_t(Unzigzag(code(index)));
+      if (predictor == format::kPredictDelta) value += previous;
+      else if (predictor == format::kPredictLinear) value += i >= 2 ? 2 * previous - before : previous;
+      before = previous;
+      previous = value;
+      out[index] = float(int32_t(value)) * step[r];
+    }
+  }
+  return MPCA_OK;
+}
+
 }  // namespace
 
-mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length, bool mesh_allowed) {
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length, const ArrayRules& rules) {
   Layout layout;
-  return ReadLayout(in, runs, run_length, mesh_allowed, &layout);
+  return ReadLayout(in, runs, run_length, rules, &layout);
 }
 
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out, const MeshLists* mesh) {
+                                 Memory& memory, float* out, const MeshLists* mesh, bool rans) {
   Layout l;
-  if (mpca_status s = ReadLayout(in, runs, run_length, mesh != nullptr, &l); s != MPCA_OK) return s;
+  if (mpca_status s = ReadLayout(in, runs, run_length, {mesh != nullptr, rans}, &l); s != MPCA_OK) return s;
   const uint64_t count = uint64_t(runs) * run_length;
   Scratch steps{memory};
   float* step = memory.Array<float>(runs);
@@ -90,56 +136,31 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
     return MPCA_OK;
   }
   const uint8_t width = l.width, predictor = l.predictor;
-  const uint64_t raw_size = count * width;
+  // Width 8 decodes to one u32 code per element; widths 1 to 4 to zstd
+  // byte planes (spec section 3).
+  const uint64_t raw_size = width == format::kWidthRans ? count * 4 : count * width;
   Scratch planes{memory};
   uint8_t* raw = memory.Array<uint8_t>(raw_size);
   planes.p = raw;
   if (!raw) return memory.status();
+  if (width == format::kWidthRans) {
+    uint32_t* codes = reinterpret_cast<uint32_t*>(raw);
+    if (mpca_status s = RansUnpack(l.packed, l.packed_size, runs, run_length, memory, codes); s != MPCA_OK)
+      return s;
+    return Reconstruct(runs, run_length, predictor, mesh, step, memory, out,
+                       [codes](uint64_t index) { return codes[index]; });
+  }
   const ZSTD_customMem hook = {ZstdAlloc, ZstdFree, &memory};
   ZSTD_DCtx* zstd = ZSTD_createDCtx_advanced(hook);
   if (!zstd) return memory.status() != MPCA_OK ? memory.status() : MPCA_ERROR_OUT_OF_MEMORY;
   const size_t got = ZSTD_decompressDCtx(zstd, raw, size_t(raw_size), l.packed, l.packed_size);
   ZSTD_freeDCtx(zstd);
   if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
-
-  if (predictor == format::kPredictMesh) {
-    // A run's decoded integers, which later elements' predictions average.
-    Scratch run_values{memory};
-    int32_t* values = memory.Array<int32_t>(run_length);
-    run_values.p = values;
-    if (!values) return memory.status();
-    for (uint32_t r = 0; r < runs; ++r) {
-      uint32_t previous = 0;
-      for (uint32_t i = 0; i < run_length; ++i) {
-        const uint64_t index = uint64_t(r) * run_length + i;
-        uint32_t z = 0;
-        for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
-        const uint32_t first = mesh->offsets[i];
-        const uint32_t value = uint32_t(Unzigzag(z)) +
-                               MeshPrediction(values, mesh->indices + first, mesh->offsets[i + 1] - first, previous);
-        values[i] = int32_t(value);
-        previous = value;
-        out[index] = float(int32_t(value)) * step[r];
-      }
-    }
-    return MPCA_OK;
-  }
-  for (uint32_t r = 0; r < runs; ++r) {
-    // Wrapping arithmetic: a hostile stream cannot overflow.
-    uint32_t previous = 0, before = 0;
-    for (uint32_t i = 0; i < run_length; ++i) {
-      uint64_t index = uint64_t(r) * run_length + i;
-      uint32_t z = 0;
-      for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
-      uint32_t value = uint32_t(Unzigzag(z));
-      if (predictor == format::kPredictDelta) value += previous;
-      else if (predictor == format::kPredictLinear) value += i >= 2 ? 2 * previous - before : previous;
-      before = previous;
-      previous = value;
-      out[index] = float(int32_t(value)) * step[r];
-    }
-  }
-  return MPCA_OK;
+  return Reconstruct(runs, run_length, predictor, mesh, step, memory, out, [raw, width, count](uint64_t index) {
+    uint32_t z = 0;
+    for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
+    return z;
+  });
 }
 
 }  // namespace mpca::dec

@@ -17,16 +17,25 @@ struct MeshLists {
   const uint32_t* indices = nullptr;
 };
 
+// What an array may use besides version 1 and 2's predictors and widths:
+// predictor 3 (a version 4 or 5 MEAN or BASE array) and width 8 (any array
+// of a version 5 file).
+struct ArrayRules {
+  bool mesh = false;
+  bool rans = false;
+};
+
 // Reads a quantized array whose shape the header already fixed and writes
 // out[r * run_length + i] = q * step[r] into `out` (runs * run_length floats).
-// Predictor 3 is accepted only with `mesh` (a version 4 MEAN or BASE array).
+// Predictor 3 is accepted only with `mesh` (a version 4 or 5 MEAN or BASE
+// array), width 8 only with `rans` (version 5).
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out, const MeshLists* mesh = nullptr);
+                                 Memory& memory, float* out, const MeshLists* mesh = nullptr, bool rans = false);
 
 // The checks of DecodeQuantizedArray that need no memory, on a copy of the
 // reader: callers run it before allocating the array's destination, so
 // counts a header forged without matching payload allocate nothing.
-// `mesh_allowed`: predictor 3 is valid here.
-mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length, bool mesh_allowed = false);
+mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t run_length,
+                                const ArrayRules& rules = {});
 
 }  // namespace mpca::dec

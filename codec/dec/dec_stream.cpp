@@ -93,21 +93,22 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   // forged count, refused before the per-vertex tables are allocated.
   if (memberships < m->vertex_count) return MPCA_ERROR_MALFORMED;
 
-  mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  const ArrayRules rules{false, m->version_major == 5};
+  mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
   if (s != MPCA_OK) return s;
   float* ids = memory.Array<float>(memberships);
   float* weights = nullptr;
   float* total = nullptr;
   uint32_t* seen = nullptr;  // last part (+1) holding each vertex
-  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids) : memory.status();
-  if (s == MPCA_OK) s = CheckQuantizedArray(in, 1, uint32_t(memberships));
+  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids, nullptr, rules.rans) : memory.status();
+  if (s == MPCA_OK) s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
   if (s == MPCA_OK) {
     weights = memory.Array<float>(memberships);
     total = memory.Array<float>(m->vertex_count);
     seen = memory.Array<uint32_t>(m->vertex_count);
     if (!weights || !total || !seen) s = memory.status();
   }
-  if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights);
+  if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights, nullptr, rules.rans);
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
   // Ids below N and distinct within a part (in any order: encoders order
   // them for prediction); weights positive; every vertex covered.
@@ -195,21 +196,21 @@ mpca_status BuildModelAdjacency(const Model& m, Memory& memory, Adjacency* a) {
 // With `mesh` (version 4) the mean and bases may use predictor 3.
 mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& bases_in,
                              format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part,
-                             const MeshLists* mesh) {
+                             const MeshLists* mesh, bool rans) {
   const uint32_t n = part->vertex_count, k = part->component_count;
   const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
-  mpca_status s = CheckQuantizedArray(mean_in, 3, n, mesh != nullptr);
-  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n, mesh != nullptr);
-  if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames);
+  mpca_status s = CheckQuantizedArray(mean_in, 3, n, {mesh != nullptr, rans});
+  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n, {mesh != nullptr, rans});
+  if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames, {false, rans});
   if (s != MPCA_OK) return s;
   if (!(part->mean = memory.Array<float>(uint64_t(n) * 3))) return memory.status();
   if (!(part->bases = memory.Array<float>(uint64_t(n) * 3 * k))) return memory.status();
   if (!(part->coefficients = memory.Array<float>(uint64_t(frames) * k))) return memory.status();
   float* planar = memory.Array<float>(uint64_t(n) * 3 * (k > 0 ? k : 1));
   if (!planar) return memory.status();
-  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar, mesh);
+  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar, mesh, rans);
   if (s == MPCA_OK) PlanarToInterleaved(planar, n, part->mean);
-  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar, mesh);
+  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar, mesh, rans);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
       for (uint32_t c = 0; c < 3; ++c)
@@ -220,7 +221,7 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   // Stored per component over time (runs of M); used per frame.
   float* by_component = memory.Array<float>(uint64_t(frames) * k);
   if (!by_component) return memory.status();
-  s = DecodeQuantizedArray(coef_in, k, frames, memory, by_component);
+  s = DecodeQuantizedArray(coef_in, k, frames, memory, by_component, nullptr, rans);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
       for (uint32_t f = 0; f < frames; ++f)
@@ -237,7 +238,7 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
 // before it is spent when the file's total would pass the bound.
 mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteReader& bases_in,
                                     format::ByteReader& coef_in, uint32_t frames, const Adjacency& adjacency,
-                                    uint64_t max_work, Memory& memory, Part* part, uint64_t* work) {
+                                    uint64_t max_work, bool rans, Memory& memory, Part* part, uint64_t* work) {
   const uint32_t n = part->vertex_count;
   *work += PartListWork(adjacency.offsets, part->vertices, n);
   if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
@@ -262,7 +263,7 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
   if (s == MPCA_OK) {
     BuildEarlierNeighbours(adjacency.offsets, adjacency.indices, part->vertices, local, n, offsets, indices);
     const MeshLists lists{offsets, indices};
-    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists);
+    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists, rans);
   }
   if (part->vertices)
     for (uint32_t j = 0; j < n; ++j) adjacency.local[part->vertices[j]] = kNotInList;
@@ -271,15 +272,16 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
 
 // Alignment maps for `frames` frames, stored per entry over time: twelve
 // affine entries, or seven similarity parameters expanded to matrices.
-mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, Memory& memory, float** out) {
+mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, bool rans, Memory& memory,
+                       float** out) {
   const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
-  if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames); s != MPCA_OK) return s;
+  if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans}); s != MPCA_OK) return s;
   float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
   if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries))) {
     memory.Free(by_entry);
     return memory.status();
   }
-  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry);
+  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans);
   if (s == MPCA_OK) {
     for (uint32_t f = 0; f < frames; ++f) {
       float* map = *out + uint64_t(f) * format::kAlignEntries;
@@ -314,7 +316,7 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   // Later minor versions may append fields: the rest of the payload is ignored.
   const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
                                   : m->version_major == 3 ? format::kMethodWindows
-                                                          : format::kMethodParts;  // 2 and 4
+                                                          : format::kMethodParts;  // 2, 4 and 5
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
@@ -341,8 +343,9 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_major = version.major;
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
-  const bool parts = version.major >= 2;  // 2 or 4 (3 is opened above)
-  const bool mesh_prediction = version.major == 4;
+  const bool parts = version.major >= 2;  // 2, 4 or 5 (3 is opened above)
+  const bool mesh_prediction = version.major >= 4;
+  const bool rans = version.major == 5;  // width 8 in any array
   const Model* outer = options.outer;
   if (outer && version.major != 1 && version.major != 2) return MPCA_ERROR_MALFORMED;  // spec 4.10
   // A window's stream uses the outer file's connectivity and metadata.
@@ -372,7 +375,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   }
   if (m->aligned) {
     format::ByteReader in(chunks.slot[kAlign].payload, chunks.slot[kAlign].length);
-    if ((s = DecodeMaps(in, frames, false, memory, &m->alignment)) != MPCA_OK) return s;
+    if ((s = DecodeMaps(in, frames, false, rans, memory, &m->alignment)) != MPCA_OK) return s;
     if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;
   }
 
@@ -412,13 +415,13 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   }
   for (uint32_t p = 0; p < m->part_count; ++p) {
     if (!mesh_prediction) {
-      if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p], nullptr)) != MPCA_OK)
+      if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p], nullptr, rans)) != MPCA_OK)
         return s;
       continue;
     }
     Part& part = m->parts[p];
     const uint64_t max_work = std::min(options.max_mesh_prediction_work, kMaxMeshPredictionWork);
-    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, memory, &part, &work);
+    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, rans, memory, &part, &work);
     if (s != MPCA_OK) break;
   }
   memory.Free(adjacency.offsets);
@@ -438,7 +441,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
         if (!(m->parts[p].flags & format::kPartFlagAligned)) continue;
         const size_t before = in.position();
         const bool similarity = (m->parts[p].flags & format::kPartFlagSimilarity) != 0;
-        if ((s = DecodeMaps(in, frames, similarity, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
+        if ((s = DecodeMaps(in, frames, similarity, rans, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
         m->parts[p].stream_bytes += in.position() - before;
       }
       if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;

@@ -8,6 +8,7 @@
 #include <zstd.h>
 
 #include "codec/common/mesh_neighbours.h"
+#include "codec/enc/enc_rans.h"
 #include "format/format_shared.h"
 
 namespace mpca::enc {
@@ -177,7 +178,7 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
 }
 
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor,
-                            const MeshElements* mesh, size_t* saved) {
+                            const MeshElements* mesh, size_t* saved, bool rans, bool* rans_used) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
     throw std::logic_error("quantized array shape mismatch");
   if (mesh && mesh->offsets.size() != size_t(a.run_length) + 1)
@@ -186,10 +187,11 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
   // The two predictors of least estimated entropy are compressed at a fast
-  // level and the smaller wins (zstd's matches can reverse a small entropy
-  // difference); only the winner is compressed at `level`.
+  // zstd level, and with `rans` also coded with width 8, and the smallest
+  // wins (zstd's matches can reverse a small entropy difference); only a
+  // zstd winner is compressed again at `level`.
   // Each predictor's residuals are made once and reused by the estimate,
-  // the fast trial and the final compression; at a fast level the trial's
+  // the trials and the final compression; at a fast level the trial's
   // bytes are the final ones.
   std::vector<std::pair<double, uint8_t>> ranked;
   std::vector<int32_t> residuals[format::kPredictMesh + 1];
@@ -201,34 +203,48 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   std::sort(ranked.begin(), ranked.end());
   for (size_t r = 2; r < ranked.size(); ++r) residuals[ranked[r].second] = std::vector<int32_t>();  // never packed
   const int fast = std::min(level, 3);
-  uint8_t best_predictor = ranked[0].second, best_width = 0;
-  size_t best_size = SIZE_MAX, other_size = SIZE_MAX;
-  std::vector<uint8_t> best;
+  struct Candidate {
+    uint8_t predictor = 0, width = 0;
+    std::vector<uint8_t> packed;
+    size_t size() const { return packed.size(); }
+  };
+  Candidate best, best_zstd;
+  size_t best_size = SIZE_MAX, zstd_size = SIZE_MAX;
+  size_t older_size = SIZE_MAX;  // the best a 1.0 or 2.0 array can do: zstd, predictors 0 to 2
   for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
-    uint8_t width = 0;
-    std::vector<uint8_t> packed = Pack(residuals[ranked[r].second], &width, fast);
-    const size_t size = packed.size();
-    if (size < best_size) {
-      other_size = best_size;
-      best_size = size;
-      best_predictor = ranked[r].second;
-      best_width = width;
-      best = std::move(packed);
-    } else {
-      other_size = std::min(other_size, size);
+    const uint8_t predictor = ranked[r].second;
+    Candidate z{predictor, 0, {}};
+    z.packed = Pack(residuals[predictor], &z.width, fast);
+    if (predictor != format::kPredictMesh) older_size = std::min(older_size, z.size());
+    if (z.size() < zstd_size) zstd_size = z.size(), best_zstd = z;
+    if (z.size() < best_size) best_size = z.size(), best = std::move(z);
+    // Width 8 on the predictor of least entropy only: the rANS size follows
+    // the entropy closely, so the runner-up would rarely win.
+    if (rans && r == 0 && best_size > 0) {  // width 0 (all zero) is already the least
+      std::vector<uint32_t> codes(residuals[predictor].size());
+      for (size_t i = 0; i < codes.size(); ++i) codes[i] = Zigzag(residuals[predictor][i]);
+      Candidate w{predictor, format::kWidthRans, RansPack(codes, a.runs, a.run_length)};
+      if (w.size() < best_size) best_size = w.size(), best = std::move(w);
     }
   }
-  if (saved) *saved = other_size == SIZE_MAX ? 0 : other_size - best_size;
+  // Measured in the trial, where every candidate is at the same footing
+  // (a zstd winner's bytes at `level` are not known for the others).
+  if (saved) *saved = older_size == SIZE_MAX || older_size < best.size() ? 0 : older_size - best.size();
   if (level != fast) {
-    for (auto& [bits, predictor] : ranked)
-      if (predictor != best_predictor) residuals[predictor] = std::vector<int32_t>();  // the trial's loser
-    best = Pack(residuals[best_predictor], &best_width, level);
+    // The best zstd trial at `level`: it replaces a zstd winner, and may
+    // still beat width 8 (zstd's slow levels find long matches, as on the
+    // generated biped's mirrored limbs).
+    Candidate z;
+    z.predictor = best_zstd.predictor;
+    z.packed = Pack(residuals[z.predictor], &z.width, level);
+    if (best.width != format::kWidthRans || z.size() < best.size()) best = std::move(z);
   }
-  out.U8(best_predictor);
-  out.U8(best_width);
+  if (rans_used) *rans_used = best.width == format::kWidthRans;
+  out.U8(best.predictor);
+  out.U8(best.width);
   out.U32(uint32_t(best.size()));
-  out.Bytes(best);
-  return best_predictor;
+  out.Bytes(best.packed);
+  return best.predictor;
 }
 
 double EstimateBits(const QuantizedArray& a) {

@@ -41,11 +41,13 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
 // returned. Predictors above `max_predictor` are not tried (a version 1.0
 // stream allows predictors 0 and 1 only); predictor 3 (mesh) is tried only
 // with `mesh`, the vertices of the array's elements (run length = their count).
-// `saved`, when given: the bytes the chosen predictor saved over the
-// runner-up in the trial compression (0 when only one was tried).
+// With `rans` (a version 5 stream), width 8 (rANS) is tried too, and
+// *rans_used tells whether it was taken. `saved`, when given: the bytes the
+// choice saved, in the trial compression, over what a 1.0 or 2.0 array
+// could do (zstd, predictors 0 to 2); 0 when it saved nothing.
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
                             uint8_t max_predictor = format::kPredictLinear, const MeshElements* mesh = nullptr,
-                            size_t* saved = nullptr);
+                            size_t* saved = nullptr, bool rans = false, bool* rans_used = nullptr);
 
 // Estimated bits of the array's values under its best predictor: the
 // zero-order entropy of the residuals, a fast stand-in for the zstd size

@@ -127,6 +127,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   // depend on it, and only the chosen candidate is compressed at full level.
   contents.zstd_level = std::min(o.zstd_level, 3);
   contents.mesh_prediction = o.mesh_prediction;
+  contents.rans = o.rans_coding;
   contents.triangles = &a.triangles;
   contents.metadata = enc::EncoderMetadata(o.source_name, o.target_error);
   contents.metadata.push_back({"decomposition", "none (single-pass PCA)"});

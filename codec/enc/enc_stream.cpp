@@ -17,7 +17,7 @@ namespace {
 // file uses predictors 0 and 1 only, so that 0.1.0-era decoders read it.
 uint8_t MaxPredictor(const StreamContents& c) { return c.multipart ? format::kPredictLinear : format::kPredictDelta; }
 
-std::vector<uint8_t> PartTable(const StreamContents& c, int level) {
+std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bool* rans_used) {
   format::ByteWriter w;
   w.U32(uint32_t(c.parts.size()));
   QuantizedArray ids, weights;
@@ -37,20 +37,26 @@ std::vector<uint8_t> PartTable(const StreamContents& c, int level) {
     }
   }
   ids.run_length = weights.run_length = uint32_t(ids.values.size());
-  WriteQuantizedArray(w, ids, level, format::kPredictLinear);
-  WriteQuantizedArray(w, weights, level, format::kPredictLinear);
+  for (const QuantizedArray* a : {&ids, &weights}) {
+    bool took = false;
+    WriteQuantizedArray(w, *a, level, format::kPredictLinear, nullptr, nullptr, rans, &took);
+    *rans_used |= took;
+  }
   return w.Take();
 }
 
-// The file in the layout `c` asks for, or, with `mesh`, as version 4 (the
-// parts layout, one part of every vertex for a single-part model) with
-// predictor 3 tried on each MEAN and BASE array; *used tells whether any
-// array took it.
-std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
+// The file in the layout `c` asks for, or, with `modern`, in the parts
+// layout of versions 4 and 5 (one part of every vertex for a single-part
+// model) with predictor 3 tried on each MEAN and BASE array when
+// `c.mesh_prediction` and width 8 (rANS) on every array when `c.rans`:
+// version 5 when some array takes width 8, else 4. *used tells whether the
+// modern file pays (else it is not finished and the caller writes the older
+// layout).
+std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used) {
   using namespace format;
   const StreamContents* source = &given;
   StreamContents one_part;
-  if (mesh && !given.multipart) {  // a version 4 file always has a part table
+  if (modern && !given.multipart) {  // a version 4 or 5 file always has a part table
     one_part = given;
     one_part.multipart = true;
     PartStream& p = one_part.parts[0];
@@ -63,12 +69,23 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
   if (!c.multipart && c.parts.size() != 1) throw std::logic_error("a version 1 stream has one part");
   const int level = c.zstd_level;
   const uint8_t max_predictor = MaxPredictor(c);
+  const bool rans = modern && c.rans;
+  bool mesh = modern && c.mesh_prediction && c.triangles && !c.triangles->empty();
   ByteWriter mean, bases, coefficients, part_maps;
-  bool any_maps = false, mesh_used = false;
+  bool any_maps = false, modern_used = false, rans_used = false;
+  // Every array is written through here: width 8 is tried only in a
+  // modern file, and any array taking it makes the file version 5.
+  auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements,
+                   size_t* saved) {
+    bool took = false;
+    const uint8_t predictor = WriteQuantizedArray(out, a, level, predictors, elements, saved, rans, &took);
+    rans_used |= took;
+    return predictor;
+  };
   std::vector<MeshElements> elements;
   if (mesh) {
     // Each part's lists of earlier neighbours, and the work a decoder will
-    // spend on them; a file over the bound is written without predictor 3.
+    // spend on them; over the bound the file is written without predictor 3.
     const MeshAdjacency adjacency = AdjacencyOf(*c.triangles, c.vertex_count);
     const bool all = !given.multipart;  // one part of every vertex in input order
     uint64_t work = 0;
@@ -77,45 +94,51 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
       work += elements.back().work + (3 + 3 * uint64_t(p.component_count)) * elements.back().indices.size();
     }
     if (work > kMaxMeshPredictionWork) {
-      if (used) *used = false;
-      return {};
+      mesh = false;
+      elements.clear();
     }
   }
-  // Means and bases first: when none takes predictor 3, the rest is not
-  // compressed for nothing (the caller writes the older version).
-  size_t saved = 0;  // by predictor 3, over the runner-up, in the trial compression
+  if (modern && !mesh && !rans) {
+    if (used) *used = false;
+    return {};
+  }
+  // Means and bases first: when neither predictor 3 nor width 8 pays on
+  // them, the rest is not compressed for nothing (the caller writes the
+  // older version).
+  size_t saved = 0;  // over what the older layout would do, in the trial compression
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const PartStream& p = c.parts[i];
-    if (mesh) {
+    if (modern) {
       for (const QuantizedArray* a : {&p.mean, &p.bases}) {
         size_t by = 0;
-        if (WriteQuantizedArray(a == &p.mean ? mean : bases, *a, level, kPredictMesh, &elements[i], &by) ==
-            kPredictMesh) {
-          mesh_used = true;
-          saved += by;
-        }
+        write(a == &p.mean ? mean : bases, *a, mesh ? kPredictMesh : kPredictLinear, mesh ? &elements[i] : nullptr,
+              &by);
+        saved += by;
       }
     } else {
-      WriteQuantizedArray(mean, p.mean, level, max_predictor);
-      WriteQuantizedArray(bases, p.bases, level, max_predictor);
+      write(mean, p.mean, max_predictor, nullptr, nullptr);
+      write(bases, p.bases, max_predictor, nullptr, nullptr);
     }
   }
+  modern_used = modern && saved > 0;
   std::vector<uint8_t> part_table;
-  if (c.multipart && (!mesh || mesh_used)) part_table = PartTable(c, level);
-  // A single-part model pays for the part table 4.0 needs: predictor 3
-  // must save more than that.
-  if (mesh && !given.multipart && saved <= part_table.size()) mesh_used = false;
-  if (used) *used = mesh_used;
-  if (mesh && !mesh_used) return {};
+  if (c.multipart && (!modern || modern_used)) part_table = PartTable(c, level, rans, &rans_used);
+  // A single-part model pays for the part table the modern layout needs:
+  // the savings must be more than that.
+  if (modern && !given.multipart && saved <= part_table.size()) modern_used = false;
+  if (used) *used = modern_used;
+  if (modern && !modern_used) return {};
   for (const PartStream& p : c.parts) {
-    WriteQuantizedArray(coefficients, p.coefficients, level, max_predictor);
+    write(coefficients, p.coefficients, max_predictor, nullptr, nullptr);
     if (p.own_alignment) {
-      WriteQuantizedArray(part_maps, p.alignment, level, max_predictor);
+      write(part_maps, p.alignment, max_predictor, nullptr, nullptr);
       any_maps = true;
     }
   }
+  ByteWriter global_maps;
+  if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr, nullptr);
 
-  ContainerWriter file(mesh ? 4 : c.multipart ? 2 : 1, 0);
+  ContainerWriter file(rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
   for (const PartStream& p : c.parts) components += p.component_count;
   ByteWriter head;
@@ -129,11 +152,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
   head.U32(components);
   file.AddChunk(kChunkHeader, true, head.bytes());
   file.AddChunk(kChunkTopology, true, c.topology);
-  if (c.aligned) {
-    ByteWriter w;
-    WriteQuantizedArray(w, c.alignment, level, max_predictor);
-    file.AddChunk(kChunkAlignment, true, w.bytes());
-  }
+  if (c.aligned) file.AddChunk(kChunkAlignment, true, global_maps.bytes());
   if (c.multipart) file.AddChunk(kChunkParts, true, part_table);
   file.AddChunk(kChunkMean, true, mean.bytes());
   file.AddChunk(kChunkBases, true, bases.bytes());
@@ -146,10 +165,10 @@ std::vector<uint8_t> Write(const StreamContents& given, bool mesh, bool* used) {
 }  // namespace
 
 std::vector<uint8_t> WriteStream(const StreamContents& c) {
-  if (c.mesh_prediction && c.triangles && !c.triangles->empty()) {
+  if ((c.mesh_prediction && c.triangles && !c.triangles->empty()) || c.rans) {
     bool used = false;
-    std::vector<uint8_t> mesh_file = Write(c, true, &used);
-    if (used) return mesh_file;
+    std::vector<uint8_t> modern_file = Write(c, true, &used);
+    if (used) return modern_file;
   }
   return Write(c, false, nullptr);
 }

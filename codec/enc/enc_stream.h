@@ -40,6 +40,9 @@ struct StreamContents {
   // when some array takes it, else exactly the 1.0 or 2.0 file.
   bool mesh_prediction = false;
   const std::vector<uint32_t>* triangles = nullptr;
+  // Version 5: try width 8 (rANS, spec section 3.1) on every array of the
+  // version 4 layout; the file is 5.0 when some array takes it.
+  bool rans = false;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

@@ -54,6 +54,11 @@ struct EncodeOptions {
   // and 2.0 files of before (bench/results.md, "Coding tools"). Windowed
   // files do not use it (their windows are 1.0 and 2.0 streams).
   bool mesh_prediction = true;
+  // Residuals coded with rANS over per-context tables (width 8, a version
+  // 5.0 file) in every array where that is smaller than zstd; off (with
+  // mesh_prediction off too): the files mpca 0.3 decoders read. Windowed
+  // files do not use it either.
+  bool rans_coding = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =

@@ -271,7 +271,7 @@ export function zstdFrameCases(bytes, zstdCli) {
     const dv = new DataView(p.buffer, p.byteOffset, p.byteLength);
     const R = dv.getUint32(0, true);
     const at = 8 + 4 * R + 2;
-    if (at + 4 > p.length || p[at - 1] === 0) continue;
+    if (at + 4 > p.length || p[at - 1] === 0 || p[at - 1] === 8) continue; // no frame, or rANS (width 8)
     const size = dv.getUint32(at, true);
     if (at + 4 + size !== p.length) continue; // one array in the chunk
     const frame = p.subarray(at + 4);

@@ -232,6 +232,7 @@ test( 'three.js playback in Chromium matches the C decoder', { timeout: 120000 }
 		{ name: 'creature-medium-v2.0', file: path.join( REPO, 'corpus/conformance/creature-medium-v2.0.mpca' ), url: '/corpus/conformance/creature-medium-v2.0.mpca' },
 		{ name: 'creature-v1.0', file: path.join( REPO, 'corpus/conformance/creature-v1.0.mpca' ), url: '/corpus/conformance/creature-v1.0.mpca' },
 		{ name: 'creature-medium-windows-v3.0', file: path.join( REPO, 'corpus/conformance/creature-medium-windows-v3.0.mpca' ), url: '/corpus/conformance/creature-medium-windows-v3.0.mpca' },
+		{ name: 'biped-r16f60-maps-v5.0', file: path.join( REPO, 'corpus/conformance/biped-r16f60-maps-v5.0.mpca' ), url: '/corpus/conformance/biped-r16f60-maps-v5.0.mpca' },
 		{ name: 'biped (generated, --align affine)', file: biped, url: GEN_PREFIX + path.basename( biped ) },
 	];
 

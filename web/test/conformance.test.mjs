@@ -136,21 +136,23 @@ const hasShared = (d) => d.windows.some((w) => w.parts.some((p) => p.weights.som
 // name, generator args, encoder args, expected major, extra checks
 const GENERATED = [
   ['creature-pca', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--method', 'pca'], 1],
-  ['creature-motion', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], [], 2,
+  ['creature-motion', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], [], 4,
     (d, f) => assert.ok(d.info.partCount > 1 && hasChunk(f, 'PALN'), 'parts with own maps')],
-  ['creature-no-mesh-prediction', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--no-mesh-prediction'], 2],
+  ['creature-no-mesh-prediction', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--no-mesh-prediction', '--no-rans'], 2],
   ['creature-window-20', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--window', '20'], 3,
     (d) => assert.equal(d.info.windowCount, 3)],
   ['creature-target-0.1', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--target-error', '0.1'], null],
-  ['waves-motion', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], [], 4],
-  ['waves-similarity', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity'], 4,
+  ['waves-motion', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], [], 5],
+  ['waves-similarity', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity'], 5,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own similarity maps')],
-  ['flag-overlap-2', ['--kind', 'flag', '--resolution', '16', '--frames', '40'], ['--overlap', '2'], 4],
-  ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 4,
+  ['waves-similarity-no-rans', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity', '--no-rans'], 4,
+    (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own similarity maps')],
+  ['flag-overlap-2', ['--kind', 'flag', '--resolution', '16', '--frames', '40'], ['--overlap', '2'], 5],
+  ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 5,
     (d, f) => { assert.ok(hasChunk(f, 'PALN'), 'own maps'); assert.ok(hasShared(d), 'shared vertices'); }],
   ['rigid-affine', ['--kind', 'rigid-pieces', '--resolution', '12', '--frames', '40'], ['--align', 'affine'], 2,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own affine maps')],
-  ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 2],
+  ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 5],
   ['biped-window-20', ['--kind', 'biped', '--resolution', '12', '--frames', '60'], ['--window', '20', '--align', 'similarity'], 3],
 ];
 
@@ -173,7 +175,7 @@ test('files the encoder writes now, every version and feature', async (t) => {
       if (hasShared(d)) shared++;
       checkTimes(t, d, file, tmp);
     }
-    for (const v of [1, 2, 3, 4]) assert.ok(majors.has(v), `no file of version ${v}`);
+    for (const v of [1, 2, 3, 4, 5]) assert.ok(majors.has(v), `no file of version ${v}`);
     assert.ok(own > 0 && shared > 0);
     t.diagnostic(`${GENERATED.length} files; versions ${[...majors].sort().join(', ')}; ${own} with own part maps, ${shared} with shared vertices`);
   } finally {
@@ -187,7 +189,7 @@ test('shared corpus entries, default settings', async (t) => {
   if (!haveShared()) return t.skip(`no shared corpus at ${SHARED_CORPUS} (set MPCA_SHARED_CORPUS)`);
   const tmp = tempDir();
   try {
-    for (const [entry, major] of [['horse-gallop', 4], ['Fox', 2]]) {
+    for (const [entry, major] of [['horse-gallop', 5], ['Fox', 5]]) {
       const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
       if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
       const file = encodeFile(tmp, entry, pc2, []);

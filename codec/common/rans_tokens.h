@@ -1,0 +1,63 @@
+// Residual width 8 (version 5): the zigzag codes of a quantized array coded
+// with rANS over per-context frequency tables instead of zstd byte planes
+// (spec/mpca_format.md, section 3.1). What the encoder and the decoder must
+// agree on lives here: the token of a code, its extra bits, and the context
+// an element is coded in.
+//
+// Why a token and extra bits: the codes of one array span many magnitudes
+// but nearly all are small. Codes under 32 are their own token; a larger
+// code is its bit length as a token, its lower bits sent raw (they are close
+// to uniform), so the alphabet stays at 59 symbols and a table costs little.
+//
+// Why these contexts: zstd sees bytes; a residual's magnitude is predicted
+// by its run's previous two magnitudes (file order is mostly mesh order: the
+// mesh, vertex and time neighbours are the previous elements), which the
+// bucket of their tokens' sum carries into seven tables (mode 1); and by the
+// same element's magnitude in the run before (the same vertex's other
+// coordinate or basis, the same frame's other component), three buckets of
+// which split each of the seven (mode 2: 21 tables). On chickenCrossing's
+// single-pass bases mode 2 measured 2.4 % under mode 1, tables included.
+#pragma once
+#include <cstdint>
+
+namespace mpca::rans {
+
+inline constexpr uint32_t kProbBits = 12;
+inline constexpr uint32_t kProbScale = 1u << kProbBits;  // every table sums to this
+inline constexpr uint32_t kStateLow = 1u << 23;          // state lies in [kStateLow, 2^31)
+inline constexpr uint32_t kDirectTokens = 32;            // codes 0..31 are their own token
+inline constexpr uint32_t kTokenCount = 59;              // 32 + bit lengths 6..32
+inline constexpr uint32_t kModeCount = 3;  // mode 0: one table; 1: seven by the run's neighbours; 2: 21, also by the run before
+inline constexpr uint32_t kMaxContexts = 21;
+// A table's `used` byte of 255: the context codes with the previous
+// context's table (contexts that do not pay for a table of their own).
+inline constexpr uint8_t kSharedTable = 255;
+
+// Bit length of z > 0.
+inline uint32_t BitLength(uint32_t z) {
+  uint32_t b = 0;
+  while (z) ++b, z >>= 1;
+  return b;
+}
+
+inline uint32_t TokenOf(uint32_t z) { return z < kDirectTokens ? z : 26 + BitLength(z); }
+// Extra bits after a token, and the code they complete.
+inline uint32_t ExtraBits(uint32_t token) { return token < kDirectTokens ? 0 : token - 27; }
+inline uint32_t CodeOf(uint32_t token, uint32_t extra) {
+  return token < kDirectTokens ? token : (1u << (token - 27)) + extra;
+}
+
+inline uint32_t ContextCount(uint32_t mode) { return mode == 0 ? 1 : mode == 1 ? 7 : 21; }
+
+// Context of an element from the tokens of the two elements before it in
+// its run (`previous`, `before`) and of the element at the same position of
+// the run before (`above`), each 0 where there is none: always 0 in mode 0.
+inline uint32_t ContextOf(uint32_t mode, uint32_t previous, uint32_t before, uint32_t above) {
+  if (mode == 0) return 0;
+  const uint32_t s = (previous < 15 ? previous : 15) + (before < 15 ? before : 15);
+  const uint32_t near = s <= 2 ? s : s <= 4 ? 3 : s <= 7 ? 4 : s <= 11 ? 5 : 6;
+  if (mode == 1) return near;
+  return near + 7 * (above == 0 ? 0 : above <= 2 ? 1 : 2);
+}
+
+}  // namespace mpca::rans

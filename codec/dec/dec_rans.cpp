@@ -1,0 +1,117 @@
+#include "codec/dec/dec_rans.h"
+
+#include "codec/common/rans_tokens.h"
+#include "format/byte_reader.h"
+
+namespace mpca::dec {
+namespace {
+
+using namespace rans;
+
+struct Freed {
+  Memory& memory;
+  void* p = nullptr;
+  ~Freed() { memory.Free(p); }
+};
+
+// One context's table: the token of each of the 4096 slots, and each
+// token's frequency and first slot.
+struct Table {
+  bool used = false;
+  uint16_t freq[kTokenCount];
+  uint16_t start[kTokenCount];
+};
+
+// A frequency: one byte under 128, else two (LEB128, low seven bits first).
+bool Frequency(format::ByteReader& in, uint32_t* v) {
+  const uint8_t low = in.U8();
+  *v = low & 0x7F;
+  if (!(low & 0x80)) return in.ok();
+  const uint8_t high = in.U8();
+  *v |= uint32_t(high) << 7;
+  return in.ok() && high < 0x80;
+}
+
+}  // namespace
+
+mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32_t run_length, Memory& memory,
+                       uint32_t* codes) {
+  format::ByteReader in(packed, size);
+  const uint8_t mode = in.U8();
+  if (!in.ok() || mode >= kModeCount) return MPCA_ERROR_ENTROPY;
+  const uint32_t contexts = ContextCount(mode);
+  Table tables[kMaxContexts];
+  Freed slots_scratch{memory};
+  uint8_t* slots = memory.Array<uint8_t>(uint64_t(contexts) * kProbScale);
+  slots_scratch.p = slots;
+  if (!slots) return memory.status();
+  for (uint32_t c = 0; c < contexts; ++c) {
+    const uint8_t used = in.U8();
+    if (!in.ok()) return MPCA_ERROR_ENTROPY;
+    Table& t = tables[c];
+    if (used == kSharedTable && c > 0) {
+      t = tables[c - 1];
+      for (uint32_t k = 0; k < kProbScale; ++k) slots[c * kProbScale + k] = slots[(c - 1) * kProbScale + k];
+      continue;
+    }
+    if (used > kTokenCount) return MPCA_ERROR_ENTROPY;
+    t.used = used > 0;
+    uint32_t cum = 0;
+    for (uint32_t s = 0; s < kTokenCount; ++s) {
+      uint32_t f = 0;
+      if (s < used && !Frequency(in, &f)) return MPCA_ERROR_ENTROPY;
+      if (f > kProbScale - cum) return MPCA_ERROR_ENTROPY;
+      t.freq[s] = uint16_t(f);
+      t.start[s] = uint16_t(cum);
+      for (uint32_t k = 0; k < f; ++k) slots[c * kProbScale + cum + k] = uint8_t(s);
+      cum += f;
+    }
+    if (t.used && cum != kProbScale) return MPCA_ERROR_ENTROPY;
+  }
+  const uint32_t raw_size = in.U32();
+  const uint8_t* raw = in.Take(raw_size);
+  if (!in.ok()) return MPCA_ERROR_ENTROPY;
+  const uint8_t* state = in.Take(4);
+  if (!state) return MPCA_ERROR_ENTROPY;
+  uint32_t x = uint32_t(state[0]) | uint32_t(state[1]) << 8 | uint32_t(state[2]) << 16 | uint32_t(state[3]) << 24;
+  if (x < kStateLow || x >= 0x80000000u) return MPCA_ERROR_ENTROPY;
+  const uint8_t* stream = packed + in.position();
+  const size_t stream_size = in.remaining();
+  size_t next = 0;
+  uint64_t bit = 0;
+  const uint64_t raw_bits = uint64_t(raw_size) * 8;
+  for (uint32_t r = 0; r < runs; ++r) {
+    uint32_t previous = 0, before = 0;
+    for (uint32_t j = 0; j < run_length; ++j) {
+      const uint32_t above = r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
+      const uint32_t c = ContextOf(mode, previous, before, above);
+      const Table& t = tables[c];
+      if (!t.used) return MPCA_ERROR_ENTROPY;
+      const uint32_t slot = x & (kProbScale - 1);
+      const uint32_t token = slots[c * kProbScale + slot];
+      // x < 2^31, so freq * (x >> 12) + slot - start < 2^31 too.
+      x = uint32_t(t.freq[token]) * (x >> kProbBits) + slot - t.start[token];
+      while (x < kStateLow) {
+        if (next == stream_size) return MPCA_ERROR_ENTROPY;
+        x = (x << 8) | stream[next++];
+      }
+      const uint32_t n = ExtraBits(token);
+      uint32_t extra = 0;
+      if (n) {
+        if (raw_bits - bit < n) return MPCA_ERROR_ENTROPY;
+        for (uint32_t k = 0; k < n; ++k, ++bit) extra |= uint32_t((raw[bit / 8] >> (bit % 8)) & 1) << k;
+      }
+      codes[uint64_t(r) * run_length + j] = CodeOf(token, extra);
+      before = previous;
+      previous = token;
+    }
+  }
+  // The encoder starts from kStateLow and writes no byte it does not need:
+  // anything else is a damaged stream.
+  if (x != kStateLow || next != stream_size) return MPCA_ERROR_ENTROPY;
+  if (raw_size != (bit + 7) / 8) return MPCA_ERROR_ENTROPY;
+  if (bit % 8 && (raw[bit / 8] >> (bit % 8)) != 0) return MPCA_ERROR_ENTROPY;
+  return MPCA_OK;
+}
+
+}  // namespace mpca::dec
