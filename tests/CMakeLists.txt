@@ -75,7 +75,7 @@ if(NOT MPCA_SANITIZE AND NOT MPCA_FUZZ)
   set(MPCA_WEB ${PROJECT_SOURCE_DIR}/web)
   add_test(NAME web_setup COMMAND bash ${MPCA_WEB}/test/setup.sh ${MPCA_WEB})
   set_tests_properties(web_setup PROPERTIES FIXTURES_SETUP web_tools TIMEOUT 900)
-  foreach(suite conformance corrupt api topology browser)
+  foreach(suite conformance corrupt api topology browser rans)
     add_test(NAME web_${suite}
       COMMAND bash ${MPCA_WEB}/test/run.sh ${MPCA_WEB}/test/${suite}.test.mjs $<TARGET_FILE_DIR:mpca-enc>
         $<TARGET_FILE:web_oracle> ${MPCA_SHARED_CORPUS})

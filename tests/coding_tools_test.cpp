@@ -202,6 +202,9 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
         files.push_back(Encode(a, o).bytes);  // one part
       }
   }
+  // A creature whose trial once took width 8 on its bases where the final
+  // zstd level then won: it was labelled 4.0 with no array needing it.
+  files.push_back(EncodeMotion(corpus::GenerateCreature({40, 16, 60, 30.0}), EncodeOptions()).bytes);
   std::set<uint16_t> majors;
   int mesh_arrays = 0, rans_arrays = 0;
   for (const auto& file : files) {

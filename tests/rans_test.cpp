@@ -45,6 +45,24 @@ TEST(Rans, DecodesAPayloadWorkedOutByHand) {
   EXPECT_EQ(d.codes, (std::vector<uint32_t>{1, 0}));
 }
 
+// Renormalization, hand-worked: token 0 at 4095 (bytes FF 1F), token 1 at
+// 1, codes {1, 1}. Last to first from x = 2^23: token 1 (x_max = 2^19)
+// emits 00, x = 2^15, then x = 2^15 * 4096 + 4095; token 1 again emits FF
+// then 0F, x = 2048, then x = 2048 * 4096 + 4095 = 0x00800FFF, the state.
+// The stream is the emitted bytes reversed: 0F FF 00.
+TEST(Rans, RenormalizationReadsTheStreamInOrder) {
+  const std::vector<uint8_t> payload = {0,    2,    0xFF, 0x1F, 0x01,  // mode 0; 4095, 1
+                                        0,    0,    0,    0,           // raw_size
+                                        0xFF, 0x0F, 0x80, 0x00,        // state 0x00800FFF
+                                        0x0F, 0xFF, 0x00};             // stream
+  const Decoded d = Unpack(payload, 1, 2);
+  ASSERT_EQ(d.status, MPCA_OK);
+  EXPECT_EQ(d.codes, (std::vector<uint32_t>{1, 1}));
+  std::vector<uint8_t> reversed = payload;
+  std::swap(reversed[13], reversed[15]);
+  EXPECT_EQ(Unpack(reversed, 1, 2).status, MPCA_ERROR_ENTROPY);
+}
+
 // Extra bits: code 40 has bit length 6, so token 32 and the five bits of
 // 40 - 32 = 8 (01000, least significant first: raw byte 0x08). A table
 // giving token 32 every slot (used = 33, 32 zero frequencies, then 4096 as
@@ -60,6 +78,34 @@ TEST(Rans, ExtraBitsFollowTheTokenLeastSignificantFirst) {
   EXPECT_EQ(d.codes, (std::vector<uint32_t>{40}));
   payload[payload.size() - 5] = 0x28;  // a padding bit set
   EXPECT_EQ(Unpack(payload, 1, 1).status, MPCA_ERROR_ENTROPY);
+}
+
+// Mode 2 looks at the same position of the run before, not its neighbour:
+// runs {0, 3} and {0, 0}. Context 0 holds tokens 0 and 3 at 2048 each,
+// context 14 (near 0, token 3 above) token 0 at 4096. Last to first:
+// 2^23 -> 2^23 -> 2^24 -> 2^25 + 2048 -> 2^26 + 4096, the state.
+TEST(Rans, Mode2ReadsTheSameElementOfTheRunBefore) {
+  std::vector<uint8_t> payload = {2, 4, 0x80, 0x10, 0, 0, 0x80, 0x10};  // context 0
+  payload.insert(payload.end(), 13, 0);                                 // contexts 1-13
+  payload.insert(payload.end(), {1, 0x80, 0x20});                       // context 14
+  payload.insert(payload.end(), 6, 0);                                  // contexts 15-20
+  payload.insert(payload.end(), {0, 0, 0, 0, 0x00, 0x10, 0x00, 0x04});  // raw_size, state
+  const Decoded d = Unpack(payload, 2, 2);
+  ASSERT_EQ(d.status, MPCA_OK);
+  EXPECT_EQ(d.codes, (std::vector<uint32_t>{0, 3, 0, 0}));
+}
+
+// A shared table is the previous context's, whichever that is: context 2
+// shares context 1's (token 1 in every slot), not context 0's. Codes
+// {1, 1, 1}: element 0 in context 0, element 1 in 1, element 2 in 2.
+TEST(Rans, ASharedTableIsThePreviousContexts) {
+  std::vector<uint8_t> payload = {1, 2, 0x80, 0x10, 0x80, 0x10,  // context 0: 2048, 2048
+                                  2, 0x00, 0x80, 0x20,           // context 1: 0, 4096
+                                  255, 0, 0, 0, 0,               // context 2 shares; 3-6 unused
+                                  0, 0, 0, 0, 0x00, 0x08, 0x00, 0x01};  // raw_size, state 2^24 + 2048
+  const Decoded d = Unpack(payload, 1, 3);
+  ASSERT_EQ(d.status, MPCA_OK);
+  EXPECT_EQ(d.codes, (std::vector<uint32_t>{1, 1, 1}));
 }
 
 // Mode 2, hand-worked: two runs of one element, codes {1} and {0}. The
@@ -211,6 +257,15 @@ TEST(Rans, TableAndStateRulesAreEnforced) {
   EXPECT_EQ(with(13, 0x00), MPCA_ERROR_ENTROPY) << "state under 2^23";
   EXPECT_EQ(with(13, 0x80), MPCA_ERROR_ENTROPY) << "state of 2^31 or more";
   EXPECT_EQ(with(11, 0x09), MPCA_ERROR_ENTROPY) << "a state that does not end at 2^23";
+  // raw_size 1 with a zero byte where no extra bits are needed.
+  std::vector<uint8_t> extra = {0, 2, 0x80, 0x10, 0x80, 0x10, 1, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  EXPECT_EQ(Unpack(extra, 1, 2).status, MPCA_ERROR_ENTROPY) << "raw bytes no extra bit needs";
+  // A frequency of 0 below `used`, and the two-byte form of a small value,
+  // are accepted: token 0 at 0 (two bytes, 80 00), token 1 at 4096.
+  std::vector<uint8_t> zero = {0, 2, 0x80, 0x00, 0x80, 0x20, 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00};
+  const Decoded z = Unpack(zero, 1, 1);
+  EXPECT_EQ(z.status, MPCA_OK);
+  EXPECT_EQ(z.codes, (std::vector<uint32_t>{1}));
   // Mode 1 with only context 0's table: the second element of a run whose
   // first is token 1 is in context 1, which has none.
   std::vector<uint8_t> one_table = {1, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};

@@ -387,8 +387,9 @@ class Budget {
 // Quantized array (section 3)
 
 // Width 8 (section 3.1): the R x L zigzag codes of the rANS payload
-// bytes[start, end), as a Uint32Array; every defect is ENTROPY.
-function ransCodes(bytes, start, end, R, L, budget) {
+// bytes[start, end), as a Uint32Array; every defect is ENTROPY. Exported
+// for web/test/rans.test.mjs only (not part of the API).
+export function ransCodes(bytes, start, end, R, L, budget) {
   let p = start;
   const byte = () => {
     if (p >= end) fail(Status.ENTROPY, 'rANS payload cut short');
@@ -517,9 +518,8 @@ function readQuantized(r, R, L, budget, mesh, rans) {
   } else if (width === 8) {
     checkSteps(); // the rANS payload is examined only as it is decoded
     budget.charge(4 * count); // the table, before the scratch
-    budget.charge(4 * count); // the codes (scratch)
+    budget.charge(4 * count); // the codes (scratch, released once they are values)
     codes = ransCodes(r.bytes, packedStart, packedEnd, R, L, budget);
-    budget.release(4 * count);
     budget.release(4 * count);
   } else {
     const expected = count * width;
@@ -541,6 +541,7 @@ function readQuantized(r, R, L, budget, mesh, rans) {
       values[i] = (z >>> 1) ^ -(z & 1);
     }
     codes = null;
+    budget.release(4 * count);
   } else if (planes) {
     if (width === 1) {
       for (let i = 0; i < count; i++) {

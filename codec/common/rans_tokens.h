@@ -35,9 +35,13 @@ inline constexpr uint8_t kSharedTable = 255;
 
 // Bit length of z > 0.
 inline uint32_t BitLength(uint32_t z) {
+#if defined(__GNUC__) || defined(__clang__)
+  return 32 - uint32_t(__builtin_clz(z));
+#else
   uint32_t b = 0;
   while (z) ++b, z >>= 1;
   return b;
+#endif
 }
 
 inline uint32_t TokenOf(uint32_t z) { return z < kDirectTokens ? z : 26 + BitLength(z); }

@@ -83,7 +83,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   for (uint32_t r = 0; r < runs; ++r) {
     uint32_t previous = 0, before = 0;
     for (uint32_t j = 0; j < run_length; ++j) {
-      const uint32_t above = r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
+      const uint32_t above = mode == 2 && r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
       const uint32_t c = ContextOf(mode, previous, before, above);
       const Table& t = tables[c];
       if (!t.used) return MPCA_ERROR_ENTROPY;

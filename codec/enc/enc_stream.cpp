@@ -71,16 +71,24 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   const uint8_t max_predictor = MaxPredictor(c);
   const bool rans = modern && c.rans;
   bool mesh = modern && c.mesh_prediction && c.triangles && !c.triangles->empty();
-  ByteWriter mean, bases, coefficients, part_maps;
-  bool any_maps = false, modern_used = false, rans_used = false;
+  ByteWriter mean, bases, coefficients, part_maps, global_maps;
+  bool any_maps = false, rans_used = false;
+  // What the modern layout buys: the bytes saved over what the older one
+  // would do (in the trial compression, where every candidate stands on
+  // the same footing), and whether any array's final choice needs it
+  // (predictor 3 or width 8: a trial winner can lose to zstd's slow level).
+  size_t saved = 0;
+  bool took = false;
   // Every array is written through here: width 8 is tried only in a
   // modern file, and any array taking it makes the file version 5.
-  auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements,
-                   size_t* saved) {
-    bool took = false;
-    const uint8_t predictor = WriteQuantizedArray(out, a, level, predictors, elements, saved, rans, &took);
-    rans_used |= took;
-    return predictor;
+  auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements) {
+    bool coded = false;
+    size_t by = 0;
+    const uint8_t predictor =
+        WriteQuantizedArray(out, a, level, predictors, elements, modern ? &by : nullptr, rans, &coded);
+    rans_used |= coded;
+    took |= coded || predictor == kPredictMesh;
+    saved += by;
   };
   std::vector<MeshElements> elements;
   if (mesh) {
@@ -98,45 +106,39 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
       elements.clear();
     }
   }
-  if (modern && !mesh && !rans) {
+  auto not_modern = [&] {
     if (used) *used = false;
-    return {};
-  }
-  // Means and bases first: when neither predictor 3 nor width 8 pays on
-  // them, the rest is not compressed for nothing (the caller writes the
-  // older version).
-  size_t saved = 0;  // over what the older layout would do, in the trial compression
+    return std::vector<uint8_t>();
+  };
+  if (modern && !mesh && !rans) return not_modern();
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const PartStream& p = c.parts[i];
-    if (modern) {
-      for (const QuantizedArray* a : {&p.mean, &p.bases}) {
-        size_t by = 0;
-        write(a == &p.mean ? mean : bases, *a, mesh ? kPredictMesh : kPredictLinear, mesh ? &elements[i] : nullptr,
-              &by);
-        saved += by;
-      }
-    } else {
-      write(mean, p.mean, max_predictor, nullptr, nullptr);
-      write(bases, p.bases, max_predictor, nullptr, nullptr);
-    }
+    const uint8_t predictors = modern ? (mesh ? kPredictMesh : kPredictLinear) : max_predictor;
+    const MeshElements* lists = mesh ? &elements[i] : nullptr;
+    write(mean, p.mean, predictors, lists);
+    write(bases, p.bases, predictors, lists);
   }
-  modern_used = modern && saved > 0;
+  // Without width 8 only the means and bases can take a modern tool: when
+  // none does, the rest is not compressed for nothing.
+  if (modern && !rans && !(took && saved > 0)) return not_modern();
   std::vector<uint8_t> part_table;
-  if (c.multipart && (!modern || modern_used)) part_table = PartTable(c, level, rans, &rans_used);
-  // A single-part model pays for the part table the modern layout needs:
-  // the savings must be more than that.
-  if (modern && !given.multipart && saved <= part_table.size()) modern_used = false;
-  if (used) *used = modern_used;
-  if (modern && !modern_used) return {};
+  if (c.multipart) {
+    part_table = PartTable(c, level, rans, &rans_used);
+    took |= rans_used;
+  }
   for (const PartStream& p : c.parts) {
-    write(coefficients, p.coefficients, max_predictor, nullptr, nullptr);
+    write(coefficients, p.coefficients, max_predictor, nullptr);
     if (p.own_alignment) {
-      write(part_maps, p.alignment, max_predictor, nullptr, nullptr);
+      write(part_maps, p.alignment, max_predictor, nullptr);
       any_maps = true;
     }
   }
-  ByteWriter global_maps;
-  if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr, nullptr);
+  if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr);
+  // The modern layout is kept where some array needs it and the savings
+  // pay for it; a single-part model also pays for the part table it needs.
+  const bool modern_used = modern && took && saved > (given.multipart ? 0 : part_table.size());
+  if (used) *used = modern_used;
+  if (modern && !modern_used) return {};
 
   ContainerWriter file(rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;

@@ -136,7 +136,7 @@ const hasShared = (d) => d.windows.some((w) => w.parts.some((p) => p.weights.som
 // name, generator args, encoder args, expected major, extra checks
 const GENERATED = [
   ['creature-pca', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--method', 'pca'], 1],
-  ['creature-motion', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], [], 4,
+  ['creature-motion', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], [], 2,
     (d, f) => assert.ok(d.info.partCount > 1 && hasChunk(f, 'PALN'), 'parts with own maps')],
   ['creature-no-mesh-prediction', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--no-mesh-prediction', '--no-rans'], 2],
   ['creature-window-20', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--window', '20'], 3,
@@ -150,7 +150,7 @@ const GENERATED = [
   ['flag-overlap-2', ['--kind', 'flag', '--resolution', '16', '--frames', '40'], ['--overlap', '2'], 5],
   ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 5,
     (d, f) => { assert.ok(hasChunk(f, 'PALN'), 'own maps'); assert.ok(hasShared(d), 'shared vertices'); }],
-  ['rigid-affine', ['--kind', 'rigid-pieces', '--resolution', '12', '--frames', '40'], ['--align', 'affine'], 2,
+  ['rigid-affine', ['--kind', 'rigid-pieces', '--resolution', '12', '--frames', '40'], ['--align', 'affine'], 5,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own affine maps')],
   ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 5],
   ['biped-window-20', ['--kind', 'biped', '--resolution', '12', '--frames', '60'], ['--window', '20', '--align', 'similarity'], 3],

@@ -1,0 +1,68 @@
+// Residual width 8 (spec section 3.1) in mpca.js, on the payloads that
+// tests/rans_test.cpp works out by hand from the spec: the same codes, and
+// ENTROPY for the same defects. Needs no oracle or tools.
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { ransCodes, MpcaError, Status } from '../mpca.js';
+
+const budget = { charge() {}, release() {} };
+const decode = (bytes, R, L) => Array.from(ransCodes(Uint8Array.from(bytes), 0, bytes.length, R, L, budget));
+const entropy = (bytes, R, L) =>
+  assert.throws(() => decode(bytes, R, L), (e) => e instanceof MpcaError && e.status === Status.ENTROPY);
+const zeros = (n) => new Array(n).fill(0);
+
+const handWorked = [0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02];
+
+test('a payload worked out by hand', () => {
+  assert.deepEqual(decode(handWorked, 1, 2), [1, 0]);
+});
+
+test('renormalization reads the stream in order', () => {
+  const p = [0, 2, 0xff, 0x1f, 0x01, 0, 0, 0, 0, 0xff, 0x0f, 0x80, 0x00, 0x0f, 0xff, 0x00];
+  assert.deepEqual(decode(p, 1, 2), [1, 1]);
+  const reversed = p.slice();
+  [reversed[13], reversed[15]] = [reversed[15], reversed[13]];
+  entropy(reversed, 1, 2);
+});
+
+test('extra bits follow the token, least significant first', () => {
+  const p = [0, 33, ...zeros(32), 0x80, 0x20, 1, 0, 0, 0, 0x08, 0x00, 0x00, 0x80, 0x00];
+  assert.deepEqual(decode(p, 1, 1), [40]);
+  const padded = p.slice();
+  padded[padded.length - 5] = 0x28;
+  entropy(padded, 1, 1);
+});
+
+test('mode 2 reads the same element of the run before', () => {
+  const p = [2, 4, 0x80, 0x10, 0, 0, 0x80, 0x10, ...zeros(13), 1, 0x80, 0x20, ...zeros(6),
+    0, 0, 0, 0, 0x00, 0x10, 0x00, 0x04];
+  assert.deepEqual(decode(p, 2, 2), [0, 3, 0, 0]);
+  const q = [2, 2, 0x00, 0x80, 0x20, ...zeros(6), 1, 0x80, 0x20, ...zeros(13), 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00];
+  assert.deepEqual(decode(q, 2, 1), [1, 0]);
+});
+
+test('a shared table is the previous context\'s', () => {
+  const p = [1, 2, 0x80, 0x10, 0x80, 0x10, 2, 0x00, 0x80, 0x20, 255, 0, 0, 0, 0, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x01];
+  assert.deepEqual(decode(p, 1, 3), [1, 1, 1]);
+  const first = [1, 255, 0x80, 0x10, 0x80, 0x10, 255, 255, 255, 255, 255, 255, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02];
+  entropy(first, 1, 2); // context 0 has none to share
+});
+
+test('table and state rules', () => {
+  const with_ = (at, v) => { const p = handWorked.slice(); p[at] = v; return p; };
+  entropy(with_(0, 3), 1, 2); // mode 3
+  entropy(with_(1, 60), 1, 2); // 60 tokens
+  entropy(with_(3, 0x0f), 1, 2); // sum under 4096
+  entropy(with_(5, 0x11), 1, 2); // over 4096
+  entropy(with_(3, 0x90), 1, 2); // a frequency over two bytes
+  entropy(with_(13, 0x00), 1, 2); // state under 2^23
+  entropy(with_(13, 0x80), 1, 2); // state of 2^31 or more
+  entropy(with_(11, 0x09), 1, 2); // does not end at 2^23
+  entropy([...handWorked, 0], 1, 2); // a byte after the stream
+  for (let n = 0; n < handWorked.length; n++) entropy(handWorked.slice(0, n), 1, 2); // every cut
+  entropy([0, 2, 0x80, 0x10, 0x80, 0x10, 1, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02], 1, 2); // raw bytes unneeded
+  // mode 1, context 1 without a table
+  entropy([1, 2, 0x80, 0x10, 0x80, 0x10, ...zeros(10), 0x00, 0x08, 0x00, 0x02], 1, 2);
+  // a frequency of 0 below `used`, in its two-byte form, is accepted
+  assert.deepEqual(decode([0, 2, 0x80, 0x00, 0x80, 0x20, 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00], 1, 1), [1]);
+});
