@@ -525,8 +525,9 @@ TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {
 
 TEST(CodingTools, RansMakesCorpusFilesSmaller) {
   MPCA_REQUIRE_CORPUS();
-  // At 0.1 %, where the residuals are widest: measured 0.94 and 0.95 by
-  // hand; the bar leaves room for the step search's landing jitter.
+  // At 0.1 %, where the residuals are widest: 0.944 and 0.942 in
+  // bench/results.md "Coding tools"; the bar leaves room for the step
+  // search's landing jitter.
   EncodeOptions o;
   o.target_error = 0.1;
   ExpectSmallerWith(o, [](EncodeOptions* x) { x->rans_coding = false; }, 5, 0.98);

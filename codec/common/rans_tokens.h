@@ -64,4 +64,11 @@ inline uint32_t ContextOf(uint32_t mode, uint32_t previous, uint32_t before, uin
   return near + 7 * (above == 0 ? 0 : above <= 2 ? 1 : 2);
 }
 
+// An element's context in `mode` from its mode 2 context (mode 1's is the
+// `near` part above, mode 0's always 0): what lets the encoder count every
+// mode in one pass.
+inline uint32_t ContextInMode(uint32_t mode, uint32_t mode2_context) {
+  return mode == 0 ? 0 : mode == 1 ? mode2_context % 7 : mode2_context;
+}
+
 }  // namespace mpca::rans

@@ -138,18 +138,21 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   const uint8_t width = l.width, predictor = l.predictor;
   // Width 8 decodes to one u32 code per element; widths 1 to 4 to zstd
   // byte planes (spec section 3).
-  const uint64_t raw_size = width == format::kWidthRans ? count * 4 : count * width;
-  Scratch planes{memory};
-  uint8_t* raw = memory.Array<uint8_t>(raw_size);
-  planes.p = raw;
-  if (!raw) return memory.status();
   if (width == format::kWidthRans) {
-    uint32_t* codes = reinterpret_cast<uint32_t*>(raw);
+    Scratch scratch{memory};
+    uint32_t* codes = memory.Array<uint32_t>(count);
+    scratch.p = codes;
+    if (!codes) return memory.status();
     if (mpca_status s = RansUnpack(l.packed, l.packed_size, runs, run_length, memory, codes); s != MPCA_OK)
       return s;
     return Reconstruct(runs, run_length, predictor, mesh, step, memory, out,
                        [codes](uint64_t index) { return codes[index]; });
   }
+  const uint64_t raw_size = count * width;
+  Scratch planes{memory};
+  uint8_t* raw = memory.Array<uint8_t>(raw_size);
+  planes.p = raw;
+  if (!raw) return memory.status();
   const ZSTD_customMem hook = {ZstdAlloc, ZstdFree, &memory};
   ZSTD_DCtx* zstd = ZSTD_createDCtx_advanced(hook);
   if (!zstd) return memory.status() != MPCA_OK ? memory.status() : MPCA_ERROR_OUT_OF_MEMORY;

@@ -174,7 +174,7 @@ std::vector<uint8_t> Code(const std::vector<uint32_t>& codes, const Tokens& t, u
   reversed.reserve(count / 2 + 16);
   uint32_t x = kStateLow;
   for (size_t i = count; i-- > 0;) {
-    const uint32_t c = mode == 0 ? 0 : mode == 1 ? t.context[i] % 7 : t.context[i];
+    const uint32_t c = ContextInMode(mode, t.context[i]);
     const uint32_t f = freq[c][t.token[i]], s = start[c][t.token[i]];
     const uint32_t x_max = ((kStateLow >> kProbBits) << 8) * f;
     while (x >= x_max) reversed.push_back(uint8_t(x)), x >>= 8;
@@ -194,11 +194,11 @@ std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs,
   // state's and the renormalization's few bytes).
   const Tokens t = Tokenize(codes, runs, run_length);
   std::vector<Table> counts[kModeCount];
-  counts[2] = t.counts;
-  counts[1].assign(ContextCount(1), Table{});
-  counts[0].assign(1, Table{});
-  for (uint32_t c = 0; c < ContextCount(2); ++c)
-    for (uint32_t s = 0; s < kTokenCount; ++s) counts[1][c % 7][s] += t.counts[c][s], counts[0][0][s] += t.counts[c][s];
+  for (uint32_t mode = 0; mode < kModeCount; ++mode) {
+    counts[mode].assign(ContextCount(mode), Table{});
+    for (uint32_t c = 0; c < ContextCount(2); ++c)
+      for (uint32_t s = 0; s < kTokenCount; ++s) counts[mode][ContextInMode(mode, c)][s] += t.counts[c][s];
+  }
   // The mode of least estimated size (CostBits counts every table's `used`
   // byte, an unused context's too); the first on a tie.
   uint32_t best = 0;
