@@ -533,4 +533,37 @@ TEST(CodingTools, RansMakesCorpusFilesSmaller) {
   ExpectSmallerWith(o, [](EncodeOptions* x) { x->rans_coding = false; }, 5, 0.98);
 }
 
+// What a user relies on when leaving the defaults alone: no file is larger
+// than with a coding tool switched off. The encoder's trials could miss the
+// smallest coding of an array (zero-order entropy ranks predictors; zstd's
+// long matches can reverse the ranking), which made the default file 1.011
+// of the --no-rans one on this generated family and 1.016 on
+// MorphStressTest. The margin is the step search's landing jitter, far
+// under both.
+void ExpectNoLargerThanWithToolsOff(const Animation& a, const std::string& name) {
+  EncodeOptions o;
+  const EncodeResult with = Encode(a, o);
+  ASSERT_TRUE(with.target_met) << name;
+  EncodeOptions no_rans = o, no_mesh = o;
+  no_rans.rans_coding = false;
+  no_mesh.mesh_prediction = false;
+  for (const EncodeOptions& off : {no_rans, no_mesh}) {
+    const EncodeResult without = Encode(a, off);
+    ASSERT_TRUE(without.target_met) << name;
+    EXPECT_LE(double(with.bytes.size()), 1.005 * double(without.bytes.size()))
+        << name << (off.rans_coding ? " without mesh prediction" : " without rANS");
+  }
+}
+
+TEST(CodingTools, TheDefaultIsNoLargerThanWithAToolOff) {
+  ExpectNoLargerThanWithToolsOff(corpus::GenerateFamily(corpus::Family::kRigidPieces, {48, 200, 30}),
+                                 "rigid-pieces 48 x 200");
+}
+
+TEST(CodingTools, TheDefaultIsNoLargerThanWithAToolOffOnMorphTargets) {
+  MPCA_REQUIRE_CORPUS();
+  ExpectNoLargerThanWithToolsOff(
+      io::ReadAnimation(test::SharedCorpus() + "/MorphStressTest/MorphStressTest.pc2", {}), "MorphStressTest");
+}
+
 }  // namespace

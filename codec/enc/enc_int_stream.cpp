@@ -74,6 +74,10 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
   return packed;
 }
 
+// Arrays of at most this many values have every predictor compressed in
+// the trial, not only the two of least entropy.
+constexpr size_t kTryEveryPredictor = 65536;
+
 double Entropy(const std::vector<int32_t>& residuals) {
   // Zero-order entropy from the count of each value, summed in increasing
   // value order (so the figure, and every choice made from it, is the same
@@ -186,10 +190,11 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   out.U32(a.runs);
   out.U32(a.run_length);
   for (float s : a.steps) out.F32(s);
-  // The two predictors of least estimated entropy are compressed at a fast
-  // zstd level, and with `rans` also coded with width 8, and the smallest
-  // wins (zstd's matches can reverse a small entropy difference); only a
-  // zstd winner is compressed again at `level`.
+  // The two predictors of least estimated entropy (on small arrays, every
+  // predictor) are compressed at a fast zstd level, the least one is also
+  // coded with width 8 when `rans`, and the smallest wins (zstd's matches
+  // can reverse an entropy ranking); at `level` the best zstd candidate is
+  // compressed again and replaces a zstd winner or a larger width-8 one.
   // Each predictor's residuals are made once and reused by the estimate,
   // the trials and the final compression; at a fast level the trial's
   // bytes are the final ones.
@@ -201,7 +206,12 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
       ranked.push_back({Entropy(residuals[predictor]), predictor});
     }
   std::sort(ranked.begin(), ranked.end());
-  for (size_t r = 2; r < ranked.size(); ++r) residuals[ranked[r].second] = std::vector<int32_t>();  // never packed
+  // Zero-order entropy does not see zstd's long matches: on arrays that
+  // repeat themselves (morph targets copied between bases) a predictor it
+  // ranks third can compress to half the size of the first two. Small
+  // arrays, where a trial costs little, try every predictor.
+  const size_t trials = a.values.size() <= kTryEveryPredictor ? ranked.size() : std::min<size_t>(2, ranked.size());
+  for (size_t r = trials; r < ranked.size(); ++r) residuals[ranked[r].second] = std::vector<int32_t>();  // never packed
   const int fast = std::min(level, 3);
   struct Candidate {
     uint8_t predictor = 0, width = 0;
@@ -211,7 +221,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   Candidate best, best_zstd;
   size_t best_size = SIZE_MAX, zstd_size = SIZE_MAX;
   size_t older_size = SIZE_MAX;  // the best a 1.0 or 2.0 array can do: zstd, predictors 0 to 2
-  for (size_t r = 0; r < std::min<size_t>(2, ranked.size()); ++r) {
+  for (size_t r = 0; r < trials; ++r) {
     const uint8_t predictor = ranked[r].second;
     Candidate z{predictor, 0, {}};
     z.packed = Pack(residuals[predictor], &z.width, fast);
