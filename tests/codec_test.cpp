@@ -12,6 +12,7 @@
 #include "codec/enc/enc_pca.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
+#include "corpus/families.h"
 #include "corpus/generator.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"
@@ -44,6 +45,22 @@ TEST_P(TargetSweep, MeasuredErrorMeetsTheTarget) {
   EXPECT_GT(e.kg_percent, 0.3 * o.target_error);
 }
 INSTANTIATE_TEST_SUITE_P(Targets, TargetSweep, ::testing::Values(2.0, 0.5, 0.1, 0.02));
+
+// Error left unused is bytes spent for nothing: a file that lands between
+// 90 % and 95 % of the target gets one more round aimed closer. This
+// input's first round lands at 90.1 % of 0.1 %; the second at 95.8 %, in a
+// file 2 % smaller.
+TEST(Codec, AFileFarUnderTheTargetGetsOneMoreRound) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kSoftBody, {16, 40, 30});
+  EncodeOptions o;
+  o.target_error = 0.1;
+  const EncodeResult r = Encode(a, o);
+  ASSERT_TRUE(r.target_met);
+  const double kg = MeasureError(a, DecodeAnimation(r.bytes, "soft body").positions.data()).kg_percent;
+  EXPECT_LE(kg, o.target_error);
+  EXPECT_GE(kg, 0.95 * o.target_error);
+  EXPECT_GE(r.attempts, 2);
+}
 
 TEST(Codec, SmallerTargetsCostMoreBytes) {
   Animation a = Creature();

@@ -215,14 +215,19 @@ TEST(MotionCodec, TimeSubspaceShortcutMeetsTheTargetLikeTheFullSolve) {
       EXPECT_TRUE(shortcut.target_met) << what;
       const Animation back = DecodeAnimation(shortcut.bytes, what);
       EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, o.target_error) << what;
-      // Within 3.5 %: the two step searches stop anywhere in the accepted
-      // band (90 to 100 % of the target), which alone moves a file's size
-      // by a few per cent. The biped's files here are 3.1 % apart in size
-      // and 1.7 % in error, the smaller error in the larger file; with the
-      // clip's subspace alone (before the own-map parts' one) they were
-      // within 1 %, and on the corpus the two shortcuts together change the
-      // default sizes by 0.993 to 1.013 (geometric mean 1.000).
-      EXPECT_LE(double(shortcut.bytes.size()), 1.035 * double(full.bytes.size()))
+      // Within 6 %: the two step searches stop anywhere in the accepted
+      // band (90 to 100 % of the target), or under it where a search
+      // swings, which alone moves a file's size by a few per cent. On the
+      // biped here the shortcut's search swings between 0.87 and 1.1 of the
+      // target (a small budget step changes a part's component count) and
+      // keeps its file at 0.888 of it, 7598 bytes; the full solve's lands
+      // at 0.904 and its extra round closer (spec/quantization.md) at
+      // 0.972, 7235 bytes at the trial level: 5.5 % apart, 3.2 % before
+      // that round existed. With the clip's subspace alone (before the
+      // own-map parts' one) they were within 1 %, and on the corpus the two
+      // shortcuts together change the default sizes by 0.993 to 1.013
+      // (geometric mean 1.000).
+      EXPECT_LE(double(shortcut.bytes.size()), 1.06 * double(full.bytes.size()))
           << what << ": errors " << shortcut.error.kg_percent << " and " << full.error.kg_percent;
       EXPECT_GE(double(shortcut.bytes.size()), 0.97 * double(full.bytes.size())) << what;
       o.threads = 2;

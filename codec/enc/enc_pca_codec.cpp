@@ -140,6 +140,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   int k = plan.k;
   double delta = plan.delta;
   double table_budget = budget;  // what the maps' and mean's steps are derived from
+  bool nudged = false;  // one round spent aiming closer
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     say("quantizing K=" + std::to_string(k) + " (attempt " + std::to_string(attempt) + ")");
     const enc::Prepared& p = plan.prepared;
@@ -166,7 +167,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
       best.result = last;
       best.contents = contents;
     }
-    if (last.target_met && last.error.kg_percent >= 0.9 * o.target_error) break;
+    if (RefinementLanded(last, o.target_error, &nudged)) break;
     if (attempt >= kMaxAttempts && !best.result.bytes.empty()) break;  // the smallest file that met stands
     const double measured = (last.error.kg_percent / 100) * (last.error.kg_percent / 100) * denominator;
     const double truncation = plan.pca.Residual(k) * p.amplification;

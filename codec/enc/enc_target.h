@@ -34,4 +34,16 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
   return x.bytes.size() < y.bytes.size();
 }
 
+// Whether a refinement may stop at `r`: it meets the target at 90 % of it
+// or more, and at 95 % or more, or one round has already been spent aiming
+// closer (`nudged`, set here on the first file between the two). Error
+// left unused is bytes spent for nothing: each 1 % of it costs about
+// log2(1.01) = 0.014 bits a coded value.
+inline bool RefinementLanded(const EncodeResult& r, double target_percent, bool* nudged) {
+  if (!r.target_met || r.error.kg_percent < 0.9 * target_percent) return false;
+  if (r.error.kg_percent >= 0.95 * target_percent || *nudged) return true;
+  *nudged = true;
+  return false;
+}
+
 }  // namespace mpca::enc
