@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cstddef>
 #include <exception>
-#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -33,12 +32,13 @@ void ParallelFor(size_t count, int threads, F f) {
     }
   };
   std::vector<std::thread> pool;
-  // The calling thread is worker 0; if a thread cannot be started, the
-  // ones that did (and this one) take its share.
+  // The calling thread is worker 0; if a thread cannot be started (the
+  // system refuses one: std::system_error; its state cannot be allocated:
+  // std::bad_alloc), the ones that did (and this one) take its share.
   for (size_t w = 1; w < workers; ++w) {
     try {
       pool.emplace_back(work, w);
-    } catch (const std::system_error&) {
+    } catch (const std::exception&) {
       break;
     }
   }
