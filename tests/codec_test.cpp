@@ -10,6 +10,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_pca.h"
+#include "codec/enc/enc_target.h"
 #include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
 #include "corpus/families.h"
@@ -48,9 +49,11 @@ INSTANTIATE_TEST_SUITE_P(Targets, TargetSweep, ::testing::Values(2.0, 0.5, 0.1, 
 
 // Error left unused is bytes spent for nothing: a file that lands between
 // 90 % and 95 % of the target gets one more round aimed closer. This
-// input's first round lands at 90.1 % of 0.1 %; the second at 95.8 %, in a
-// file 2 % smaller.
-TEST(Codec, AFileFarUnderTheTargetGetsOneMoreRound) {
+// input's first round lands at 90.1 % of 0.1 % (just inside the band, so an
+// encoder change that moves it below 90 % would make this pass without the
+// rule; the unit test below has the rule alone); the second at 95.8 %, in
+// a file 2 % smaller. That it reaches 95 % is this input's, not a promise.
+TEST(Codec, AFileLandingBelow95PercentGetsAnotherRound) {
   const Animation a = corpus::GenerateFamily(corpus::Family::kSoftBody, {16, 40, 30});
   EncodeOptions o;
   o.target_error = 0.1;
@@ -60,6 +63,36 @@ TEST(Codec, AFileFarUnderTheTargetGetsOneMoreRound) {
   EXPECT_LE(kg, o.target_error);
   EXPECT_GE(kg, 0.95 * o.target_error);
   EXPECT_GE(r.attempts, 2);
+}
+
+// The stopping rule itself (codec/enc/enc_target.h), on results made up
+// for each case: only a file that met the target stops a refinement, below
+// 90 % never; the first file between 90 % and 95 % gets one more round,
+// unless the next round could not aim closer; the second one stops.
+TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
+  auto result = [](bool met, double kg) {
+    EncodeResult r;
+    r.target_met = met;
+    r.error.kg_percent = kg;
+    return r;
+  };
+  {
+    enc::LandingRule rule;
+    EXPECT_FALSE(rule.Stop(result(false, 1.2), 1.0, true));  // missed
+    EXPECT_FALSE(rule.Stop(result(true, 0.85), 1.0, true));  // met, far under
+    EXPECT_TRUE(rule.Stop(result(true, 0.97), 1.0, true));   // met, close
+  }
+  {
+    enc::LandingRule rule;
+    EXPECT_FALSE(rule.Stop(result(true, 0.92), 1.0, true));  // in the band: one more round
+    EXPECT_FALSE(rule.Stop(result(false, 1.01), 1.0, true));  // that round missed: go on
+    EXPECT_TRUE(rule.Stop(result(true, 0.91), 1.0, true));   // in the band again: stop
+  }
+  {
+    enc::LandingRule rule;
+    EXPECT_TRUE(rule.Stop(result(true, 0.92), 1.0, false));  // no closer round to give
+    EXPECT_TRUE(rule.Stop(result(true, 0.95), 1.0, true));   // 95 % is close enough
+  }
 }
 
 TEST(Codec, SmallerTargetsCostMoreBytes) {

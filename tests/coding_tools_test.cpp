@@ -536,10 +536,11 @@ TEST(CodingTools, RansMakesCorpusFilesSmaller) {
 // What a user relies on when leaving the defaults alone: no file is larger
 // than with a coding tool switched off. The encoder's trials could miss the
 // smallest coding of an array (zero-order entropy ranks predictors; zstd's
-// long matches can reverse the ranking), which made the default file 1.011
-// of the --no-rans one on this generated family and 1.016 on
-// MorphStressTest. The margin is the step search's landing jitter, far
-// under both.
+// long matches can reverse the ranking), which made the default file 1.028
+// of the --no-mesh-prediction one and 1.011 of the --no-rans one on this
+// generated family, and 1.016 of the --no-rans one on MorphStressTest. The
+// reference is the encoder with a tool off, which shares the trial: the
+// margin is the step search's landing jitter, under all three.
 void ExpectNoLargerThanWithToolsOff(const Animation& a, const std::string& name) {
   EncodeOptions o;
   const EncodeResult with = Encode(a, o);

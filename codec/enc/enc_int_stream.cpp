@@ -74,10 +74,6 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
   return packed;
 }
 
-// Arrays of at most this many values have every predictor compressed in
-// the trial, not only the two of least entropy.
-constexpr size_t kTryEveryPredictor = 65536;
-
 double Entropy(const std::vector<int32_t>& residuals) {
   // Zero-order entropy from the count of each value, summed in increasing
   // value order (so the figure, and every choice made from it, is the same
@@ -181,6 +177,10 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
   return e;
 }
 
+// Arrays of at most this many values have every predictor compressed in
+// the trial, not only the two of least entropy (see the trial below).
+constexpr size_t kTryEveryPredictorUpTo = 65536;
+
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor,
                             const MeshElements* mesh, size_t* saved, bool rans, bool* rans_used) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
@@ -210,7 +210,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   // repeat themselves (morph targets copied between bases) a predictor it
   // ranks third can compress to half the size of the first two. Small
   // arrays, where a trial costs little, try every predictor.
-  const size_t trials = a.values.size() <= kTryEveryPredictor ? ranked.size() : std::min<size_t>(2, ranked.size());
+  const size_t trials = a.values.size() <= kTryEveryPredictorUpTo ? ranked.size() : std::min<size_t>(2, ranked.size());
   for (size_t r = trials; r < ranked.size(); ++r) residuals[ranked[r].second] = std::vector<int32_t>();  // never packed
   const int fast = std::min(level, 3);
   struct Candidate {

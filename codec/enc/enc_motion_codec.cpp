@@ -642,7 +642,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     reached.similarity.push_back(d.similarity ? 1 : 0);
     reached.own_subspace.push_back(d.own_subspace);
   }
-  bool nudged = false;  // one round spent aiming closer
+  LandingRule landing;
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     attempt_budget = pca_budget;
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");
@@ -675,7 +675,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       reached.pca_budget = attempt_budget;
       reached.noise_step = noise_step;
     }
-    if (RefinementLanded(last, o.target_error, &nudged)) break;
+    // The budget model below always aims at the target.
+    if (landing.Stop(last, o.target_error, /*can_aim_closer=*/true)) break;
     if (attempt >= kMaxAttempts && !best.bytes.empty()) break;  // the smallest file that met stands
     if (attempt >= kMaxAttempts) {
       // Convergence (no file has met the target in kMaxAttempts rounds):

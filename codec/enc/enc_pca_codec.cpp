@@ -140,7 +140,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   int k = plan.k;
   double delta = plan.delta;
   double table_budget = budget;  // what the maps' and mean's steps are derived from
-  bool nudged = false;  // one round spent aiming closer
+  enc::LandingRule landing;
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     say("quantizing K=" + std::to_string(k) + " (attempt " + std::to_string(attempt) + ")");
     const enc::Prepared& p = plan.prepared;
@@ -167,10 +167,13 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
       best.result = last;
       best.contents = contents;
     }
-    if (RefinementLanded(last, o.target_error, &nudged)) break;
-    if (attempt >= kMaxAttempts && !best.result.bytes.empty()) break;  // the smallest file that met stands
     const double measured = (last.error.kg_percent / 100) * (last.error.kg_percent / 100) * denominator;
     const double truncation = plan.pca.Residual(k) * p.amplification;
+    const double room = kAim * budget - truncation;
+    // The step model below aims closer only in its first branch.
+    const bool can_aim_closer = delta > 0 && measured > truncation && room > 0.1 * kAim * budget;
+    if (landing.Stop(last, o.target_error, can_aim_closer)) break;
+    if (attempt >= kMaxAttempts && !best.result.bytes.empty()) break;  // the smallest file that met stands
     if (attempt >= kMaxAttempts) {
       // Convergence: finer maps and mean when they may hold the error,
       // then more components, then a finer step.
@@ -198,8 +201,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
     // Model the measured error as truncation + q * delta^2 and solve for the
     // step that lands at kAim of the target; grow K when truncation alone
     // would use the budget.
-    const double room = kAim * budget - truncation;
-    if (delta > 0 && measured > truncation && room > 0.1 * kAim * budget) {
+    if (can_aim_closer) {
       delta *= std::sqrt(room / (measured - truncation));
     } else if (!o.bases && k < plan.pca.rank) {
       k = std::min(plan.pca.rank, k + std::max(1, k / 8));

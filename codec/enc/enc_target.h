@@ -34,16 +34,28 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
   return x.bytes.size() < y.bytes.size();
 }
 
-// Whether a refinement may stop at `r`: it meets the target at 90 % of it
-// or more, and at 95 % or more, or one round has already been spent aiming
-// closer (`nudged`, set here on the first file between the two). Error
-// left unused is bytes spent for nothing: each 1 % of it costs about
-// log2(1.01) = 0.014 bits a coded value.
-inline bool RefinementLanded(const EncodeResult& r, double target_percent, bool* nudged) {
-  if (!r.target_met || r.error.kg_percent < 0.9 * target_percent) return false;
-  if (r.error.kg_percent >= 0.95 * target_percent || *nudged) return true;
-  *nudged = true;
-  return false;
-}
+// When a refinement loop (one per single-pass plan, per layout of parts,
+// per window) may stop. A file that meets the target at kLandLow of it or
+// more is kept, except that the first one under kLandHigh gets one more
+// round aimed closer, where the next round does aim closer: error left
+// unused is bytes spent for nothing, about log2(1.01) = 0.014 bits a coded
+// value per 1 %. After that round the loop goes on as before, to the
+// first file at kLandLow or more.
+inline constexpr double kLandLow = 0.9, kLandHigh = 0.95;
+
+class LandingRule {
+ public:
+  // `can_aim_closer`: the loop's next round would move toward the target
+  // (not, e.g., halve the step when K is fixed and the model has no room).
+  bool Stop(const EncodeResult& r, double target_percent, bool can_aim_closer) {
+    if (!r.target_met || r.error.kg_percent < kLandLow * target_percent) return false;
+    if (r.error.kg_percent >= kLandHigh * target_percent || spent_ || !can_aim_closer) return true;
+    spent_ = true;
+    return false;
+  }
+
+ private:
+  bool spent_ = false;  // the extra round has been given
+};
 
 }  // namespace mpca::enc
