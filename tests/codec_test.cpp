@@ -68,7 +68,8 @@ TEST(Codec, AFileLandingBelow95PercentGetsAnotherRound) {
 // The stopping rule itself (codec/enc/enc_target.h), on results made up
 // for each case: only a file that met the target stops a refinement, below
 // 90 % never; the first file between 90 % and 95 % gets one more round,
-// unless the next round could not aim closer; the second one stops.
+// unless the next round could not aim closer or the frames are large; that
+// round is the last, whatever it gives.
 TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
   auto result = [](bool met, double kg) {
     EncodeResult r;
@@ -76,22 +77,26 @@ TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
     r.error.kg_percent = kg;
     return r;
   };
+  const uint64_t small = 3 * 3030 * 400, large = enc::kExtraRoundCoordinates + 1;
   {
-    enc::LandingRule rule;
+    enc::LandingRule rule(small);
     EXPECT_FALSE(rule.Stop(result(false, 1.2), 1.0, true));  // missed
     EXPECT_FALSE(rule.Stop(result(true, 0.85), 1.0, true));  // met, far under
     EXPECT_TRUE(rule.Stop(result(true, 0.97), 1.0, true));   // met, close
   }
   {
-    enc::LandingRule rule;
+    enc::LandingRule rule(small);
     EXPECT_FALSE(rule.Stop(result(true, 0.92), 1.0, true));  // in the band: one more round
-    EXPECT_FALSE(rule.Stop(result(false, 1.01), 1.0, true));  // that round missed: go on
-    EXPECT_TRUE(rule.Stop(result(true, 0.91), 1.0, true));   // in the band again: stop
+    EXPECT_TRUE(rule.Stop(result(false, 1.01), 1.0, true));  // it missed: the earlier file stands
   }
   {
-    enc::LandingRule rule;
+    enc::LandingRule rule(small);
     EXPECT_TRUE(rule.Stop(result(true, 0.92), 1.0, false));  // no closer round to give
-    EXPECT_TRUE(rule.Stop(result(true, 0.95), 1.0, true));   // 95 % is close enough
+  }
+  {
+    enc::LandingRule rule(large);
+    EXPECT_FALSE(rule.Stop(result(true, 0.85), 1.0, true));  // large frames: the old rule
+    EXPECT_TRUE(rule.Stop(result(true, 0.92), 1.0, true));
   }
 }
 

@@ -642,7 +642,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     reached.similarity.push_back(d.similarity ? 1 : 0);
     reached.own_subspace.push_back(d.own_subspace);
   }
-  LandingRule landing;
+  LandingRule landing(3 * uint64_t(a.vertex_count) * a.frame_count);
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     attempt_budget = pca_budget;
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");

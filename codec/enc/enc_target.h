@@ -2,6 +2,8 @@
 // among candidates: one definition for the single-pass, per-part and
 // combined encoders.
 #pragma once
+#include <cstdint>
+
 #include "codec/common/metrics.h"
 #include "codec/enc/encoder.h"
 
@@ -39,23 +41,34 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
 // more is kept, except that the first one under kLandHigh gets one more
 // round aimed closer, where the next round does aim closer: error left
 // unused is bytes spent for nothing, about log2(1.01) = 0.014 bits a coded
-// value per 1 %. After that round the loop goes on as before, to the
-// first file at kLandLow or more.
+// value per 1 %. That round is the last whatever it gives (the smallest
+// file that met stands), so the rule costs at most one round, and it is
+// given only where a round is cheap: frames of at most
+// kExtraRoundCoordinates coordinates (3 N M). On the large-character
+// stand-in (33 802 vertices, windows of about 524 frames) a round is
+// seconds, and the extra ones took its encode from 56 s to 61 s in one
+// slow phase of this VM, past issue 12's bound of 60 s.
 inline constexpr double kLandLow = 0.9, kLandHigh = 0.95;
+inline constexpr uint64_t kExtraRoundCoordinates = uint64_t(1) << 24;
 
 class LandingRule {
  public:
+  // `coordinates`: 3 N M of the frames the loop encodes.
+  explicit LandingRule(uint64_t coordinates) : extra_allowed_(coordinates <= kExtraRoundCoordinates) {}
+
   // `can_aim_closer`: the loop's next round would move toward the target
   // (not, e.g., halve the step when K is fixed and the model has no room).
   bool Stop(const EncodeResult& r, double target_percent, bool can_aim_closer) {
+    if (extra_given_) return true;  // the extra round was the last
     if (!r.target_met || r.error.kg_percent < kLandLow * target_percent) return false;
-    if (r.error.kg_percent >= kLandHigh * target_percent || spent_ || !can_aim_closer) return true;
-    spent_ = true;
+    if (r.error.kg_percent >= kLandHigh * target_percent || !can_aim_closer || !extra_allowed_) return true;
+    extra_given_ = true;
     return false;
   }
 
  private:
-  bool spent_ = false;  // the extra round has been given
+  bool extra_allowed_;
+  bool extra_given_ = false;
 };
 
 }  // namespace mpca::enc
