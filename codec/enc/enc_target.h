@@ -46,8 +46,7 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
 // given only where a round is cheap: frames of at most
 // kExtraRoundCoordinates coordinates (3 N M). On the large-character
 // stand-in (33 802 vertices, windows of about 524 frames) a round is
-// seconds, and the extra ones took its encode from 56 s to 61 s in one
-// slow phase of this VM, past issue 12's bound of 60 s.
+// seconds, and extra ones took its encode past issue 12's bound of 60 s.
 inline constexpr double kLandLow = 0.9, kLandHigh = 0.95;
 inline constexpr uint64_t kExtraRoundCoordinates = uint64_t(1) << 24;
 
