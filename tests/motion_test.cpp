@@ -377,6 +377,28 @@ TEST(MotionCorpus, FlagIsCodedWithoutAlignmentByDefault) {
   EXPECT_LE(bpvf, 1.0);
 }
 
+// Rigid pieces with their own maps need no components (k = 0): all their
+// error is in their maps and means, which follow the allocation's step. An
+// allocation blind to that (maps and means a fixed cost) chose the step for
+// no values at all and made a motion file larger than the single pass's
+// (the default then wrote the single-pass file). The reference is that
+// independent encoder: the default must come out well under it.
+TEST(MotionCodec, RigidPiecesCostFarLessThanOnePca) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kRigidPieces, {48, 200, 30});
+  for (double target : {0.5, 0.1}) {
+    EncodeOptions o;
+    o.target_error = target;
+    const EncodeResult r = Encode(a, o);
+    o.method = Method::kPca;
+    const EncodeResult single = Encode(a, o);
+    ASSERT_TRUE(r.target_met && single.target_met) << target;
+    EXPECT_LE(MeasureError(a, DecodeAnimation(r.bytes, "rigid pieces").positions.data()).kg_percent, target);
+    std::printf("[ rigid  ] target %.1f%%: default %zu bytes (%zu parts), single pass %zu bytes, ratio %.3f\n", target,
+                r.bytes.size(), r.parts.size(), single.bytes.size(), double(r.bytes.size()) / double(single.bytes.size()));
+    EXPECT_LE(double(r.bytes.size()), 0.6 * double(single.bytes.size())) << target;
+  }
+}
+
 TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {
   MPCA_REQUIRE_CORPUS();
   Animation a = io::ReadAnimation(EntryPc2("walker"), {});

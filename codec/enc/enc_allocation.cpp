@@ -1,5 +1,6 @@
 #include "codec/enc/enc_allocation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 
@@ -37,8 +38,14 @@ Allocation AllocateAtStep(const std::vector<PartCandidate>& parts, uint32_t fram
   a.delta = delta;
   a.k.assign(parts.size(), 0);
   for (const auto& p : parts) {
-    a.distortion += p.amplification * p.pca->Residual(0) + p.fixed_distortion;
-    a.bits += p.fixed_bits;
+    a.distortion += p.amplification * p.pca->Residual(0);
+    if (p.fixed_step > 0) {
+      a.distortion += p.fixed_values * delta * delta / 12;
+      a.bits += std::max(0.0, p.fixed_bits + p.fixed_values * std::log2(p.fixed_step / delta));
+    } else {
+      a.distortion += p.fixed_distortion;
+      a.bits += p.fixed_bits;
+    }
   }
   struct Next {
     double ratio, gain, bits;

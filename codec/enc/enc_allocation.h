@@ -18,6 +18,14 @@ struct PartCandidate {
   double fixed_bits = 0;                   // mean, maps: paid whatever k is
   double amplification = 1;                // aligned-space error -> frame-space error
   double fixed_distortion = 0;             // frame-space error of mean and maps
+  // With fixed_step > 0, the mean and maps are fixed_values values
+  // quantized at equal slope with the bases at step fixed_step: an
+  // allocation at step delta counts them as requantized at delta (their
+  // error fixed_values delta^2 / 12, their bits fixed_bits plus
+  // fixed_values log2(fixed_step / delta)), so that the step is chosen for
+  // all the values it sets, not the bases and coefficients alone.
+  double fixed_values = 0;
+  double fixed_step = 0;
 };
 
 struct Allocation {

@@ -183,7 +183,11 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
                   d->amplification};
   // Noise of the maps and mean at equal slope: one noise_step^2 / 12 per value.
   const double map_values = own_alignment ? double(d->alignment.runs) * m : 0;
-  if (noise_step > 0) c.fixed_distortion = (3.0 * np + map_values) * noise_step * noise_step / 12;
+  if (noise_step > 0) {
+    c.fixed_distortion = (3.0 * np + map_values) * noise_step * noise_step / 12;
+    c.fixed_values = 3.0 * np + map_values;
+    c.fixed_step = noise_step;
+  }
   return c;
 }
 
