@@ -77,7 +77,7 @@ TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
     r.error.kg_percent = kg;
     return r;
   };
-  const uint64_t small = 3 * 3030 * 400, large = enc::kExtraRoundCoordinates + 1;
+  const uint64_t small = 3 * 3030 * 400, large = enc::kSmallFramesCoordinates + 1;
   {
     enc::LandingRule rule(small);
     EXPECT_FALSE(rule.Stop(result(false, 1.2), 1.0, true));  // missed

@@ -517,10 +517,12 @@ void ExpectSmallerWith(EncodeOptions base, void (*off)(EncodeOptions*), int majo
 TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {
   MPCA_REQUIRE_CORPUS();
   // bench/results.md "Coding tools" has every entry. Mesh prediction alone
-  // (rANS off in both): measured 0.85 and 0.88; the bar leaves room.
+  // (rANS off in both): measured 0.93 and 0.88 (chickenCrossing was 0.85
+  // in 12 parts; its 24 parts with their own maps now spend more on maps,
+  // which mesh prediction does not touch); the bar leaves room.
   EncodeOptions o;
   o.rans_coding = false;
-  ExpectSmallerWith(o, [](EncodeOptions* x) { x->mesh_prediction = false; }, 4, 0.93);
+  ExpectSmallerWith(o, [](EncodeOptions* x) { x->mesh_prediction = false; }, 4, 0.95);
 }
 
 TEST(CodingTools, RansMakesCorpusFilesSmaller) {

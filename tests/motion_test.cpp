@@ -4,6 +4,7 @@
 // the motion is articulated.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -397,6 +398,35 @@ TEST(MotionCodec, RigidPiecesCostFarLessThanOnePca) {
                 r.bytes.size(), r.parts.size(), single.bytes.size(), double(r.bytes.size()) / double(single.bytes.size()));
     EXPECT_LE(double(r.bytes.size()), 0.6 * double(single.bytes.size())) << target;
   }
+}
+
+// The decomposition settings are ranked by estimate, first without part
+// maps. On chickenCrossing at 0.1 % the 24-part setting ranks second
+// without them and makes the smallest file with them: the default must
+// find it. The reference is each setting forced by hand (which disables
+// the search) and encoded to the end.
+TEST(MotionCorpus, ChoosesTheSmallestDecompositionOnceItsPartsHaveMaps) {
+  MPCA_REQUIRE_CORPUS();
+  const Animation a = io::ReadAnimation(EntryPc2("chickenCrossing"), {});
+  EncodeOptions o;
+  o.target_error = 0.1;
+  const EncodeResult chosen = Encode(a, o);
+  ASSERT_TRUE(chosen.target_met);
+  size_t best = SIZE_MAX;
+  const double settings[3][2] = {{0, 0.05}, {0.3, 0.02}, {0.5, 0.02}};  // grow quantile (0: threshold 0.8), fragments
+  for (const auto& s : settings) {
+    EncodeOptions forced = o;
+    forced.motion.adaptive = false;
+    forced.motion.grow_quantile = s[0];
+    forced.motion.min_part_fraction = s[1];
+    const EncodeResult r = Encode(a, forced);
+    ASSERT_TRUE(r.target_met);
+    std::printf("[ layout ] quantile %.1f, fragments %.2f: %zu bytes, %zu parts\n", s[0], s[1], r.bytes.size(),
+                r.parts.size());
+    best = std::min(best, r.bytes.size());
+  }
+  std::printf("[ layout ] default: %zu bytes, %zu parts\n", chosen.bytes.size(), chosen.parts.size());
+  EXPECT_LE(double(chosen.bytes.size()), 1.01 * double(best));
 }
 
 TEST(MotionCorpus, WalkerPartsAgreeWithItsBones) {

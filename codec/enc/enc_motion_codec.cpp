@@ -38,6 +38,9 @@ constexpr double kAim = 0.95;
 constexpr int kMaxAttempts = 8;
 constexpr int kConvergenceAttempts = 12;  // finer-only rounds after kMaxAttempts
 constexpr int kMaxPartComponents = 96;
+// Layout ranking with per-part maps (EncodeMotion): the map trial of every
+// layout runs when the chosen one's cut its estimate below this share.
+constexpr double kMapsReorder = 0.9;
 
 struct PartData {
   PartMembership membership;
@@ -120,30 +123,44 @@ GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, c
   return g;
 }
 
+// The part's frames aligned by its own maps, less its quantized mean, into
+// `d` (whose membership is set). Returns the estimated bits of those maps
+// and that mean: what the part costs whatever its k.
+double PrepareOwnFrames(const Animation& a, bool similarity, double budget, double noise_step, PartData* d) {
+  const double share = budget * double(d->membership.vertices.size()) / a.vertex_count;
+  d->own_alignment = true;
+  d->similarity = similarity;
+  const Animation sub = SubAnimation(a, d->membership.vertices);
+  Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step, similarity);
+  d->y = std::move(prepared.y);
+  d->alignment = std::move(prepared.alignment);
+  d->amplification = prepared.amplification;
+  d->mean = RemoveMean(d->y, share, noise_step);
+  return EstimateBits(d->mean) + EstimateBits(d->alignment);
+}
+
+// `frames_ready`: PrepareOwnFrames has filled d with these settings.
 PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSubspace* subspace, bool own_alignment,
-                        bool similarity, double budget, double noise_step, bool keep_subspace, PartData* d) {
+                        bool similarity, double budget, double noise_step, bool keep_subspace, PartData* d,
+                        bool frames_ready = false) {
   // One part holding the whole mesh may need every component (noise, long
   // rich clips); parts of a decomposition are capped to bound the bases.
   const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const uint32_t np = uint32_t(d->membership.vertices.size());
   const double share = budget * np / n;
-  d->own_alignment = own_alignment;
-  d->similarity = own_alignment && similarity;
   if (own_alignment) {
-    const Animation sub = SubAnimation(a, d->membership.vertices);
-    Prepared prepared = Prepare(sub, true, share, /*remove_mean=*/false, noise_step, similarity);
-    d->y = std::move(prepared.y);
-    d->alignment = std::move(prepared.alignment);
-    d->amplification = prepared.amplification;
+    if (!frames_ready) PrepareOwnFrames(a, similarity, budget, noise_step, d);
   } else {
+    d->own_alignment = false;
+    d->similarity = false;
     d->y.resize(3 * Eigen::Index(np), m);
     AdviseHugePagesFor(d->y);
     for (uint32_t i = 0; i < np; ++i) d->y.middleRows(3 * i, 3) = global.y.middleRows(3 * d->membership.vertices[i], 3);
     d->alignment = QuantizedArray();
     d->amplification = global.amplification;
+    d->mean = RemoveMean(d->y, share, noise_step);
   }
-  d->mean = RemoveMean(d->y, share, noise_step);
   const int wanted = whole_mesh ? -1 : kMaxPartComponents;
   if (!own_alignment) d->own_subspace.reset();
   // Own maps move the part out of the clip's subspace; rebuilt with them
@@ -202,6 +219,7 @@ struct Layout {
   std::vector<PartCandidate> candidates;
   Allocation alloc;
   double bits = INFINITY;  // estimated: allocation, global maps, part table
+  double bits_unmapped = INFINITY;  // `bits` before the per-part map trial (TryOwnMaps)
 };
 
 // Bits of the part table, estimated: an id and a weight per membership,
@@ -211,6 +229,10 @@ double PartTableBits(const std::vector<PartData>& parts, uint32_t n) {
   double memberships = 0;
   for (const PartData& d : parts) memberships += double(d.membership.vertices.size());
   return 2.0 * n + 16.0 * std::max(0.0, memberships - n) + 72.0 * double(parts.size());
+}
+
+double LayoutBits(const Layout& l, const QuantizedArray& global_maps, uint32_t vertex_count) {
+  return l.alloc.bits + (l.aligned ? EstimateBits(global_maps) : 0) + PartTableBits(l.parts, vertex_count);
 }
 
 Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg, bool aligned,
@@ -234,8 +256,153 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
     l.parts[p].y = Eigen::MatrixXd();
   });
   l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
-  l.bits = l.alloc.bits + (aligned ? EstimateBits(frames.prepared->alignment) : 0) + PartTableBits(l.parts, a.vertex_count);
+  l.bits = LayoutBits(l, frames.prepared->alignment, a.vertex_count);
+  l.bits_unmapped = l.bits;
   return l;
+}
+
+// Whether parts may trade the global maps (or none) for their own.
+bool MayTryOwnMaps(const Animation& a, const EncodeOptions& o) {
+  return a.frame_count > 1 && o.part_alignment && o.align != Alignment::kSimilarity && o.align != Alignment::kNone;
+}
+
+// One part's own maps of one kind (affine or similarity), made in two
+// steps: the maps and mean alone (cheap) give a bound, the bits any k pays;
+// the PCA (a part's full PCA, the dear step) is made only for a build that
+// could beat the rate the part has, i.e. whose bound is below it. The
+// bound is exact, so the map trial picks what it would with every build.
+struct OwnBuild {
+  bool bounded = false, singular = false, built = false;
+  double fixed_bits = INFINITY;  // mean and maps, once bounded
+  PartData part;                 // once built; frames dropped (EncodeLayout rebuilds them)
+  PartCandidate candidate;       // pca and bases: set them to part's where it is read
+
+  // Bounds the build, and builds it where the bound is below `beat` (or
+  // `beat` is infinite). Returns whether it is built.
+  bool MakeIfBelow(const Animation& a, const EncodeOptions& o, const Prepared& global, const PartMembership& membership,
+                   bool similarity, double budget, double beat) {
+    if (built || singular || (bounded && !(fixed_bits < beat))) return built;
+    PartData d;
+    d.membership = membership;
+    try {
+      fixed_bits = PrepareOwnFrames(a, similarity, budget, 0, &d);
+    } catch (const Error&) {
+      singular = true;  // maps of this part are singular once quantized: it keeps what it has
+      return false;
+    }
+    bounded = true;
+    if (!(fixed_bits < beat)) return false;  // no k can beat what the part has: no PCA
+    candidate = BuildPart(a, global, nullptr, true, similarity, budget, 0, o.part_pca_subspace, &d,
+                          /*frames_ready=*/true);
+    d.y = Eigen::MatrixXd();
+    part = std::move(d);
+    built = true;
+    return true;
+  }
+};
+
+// The per-part map trial: a part's own maps can make a rigid part nearly
+// static; they are kept where the estimated rate, maps included, beats
+// what the part has now (the global maps, or none). Updates the layout's
+// parts, candidates, allocation and estimate. `global_frames` are the
+// layout's (only their maps' cost is read). Only a winner's PCA is kept
+// past its part's trial.
+void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
+                const std::shared_ptr<const Prepared>& global_frames, Layout* layout) {
+  const uint32_t m = a.frame_count;
+  const Segmentation& seg = layout->seg;
+  const bool aligned = layout->aligned;
+  std::vector<PartData>& parts = layout->parts;
+  std::vector<PartCandidate>& candidates = layout->candidates;
+  Allocation& alloc = layout->alloc;
+  int switched = 0;
+  // The global maps are paid once by the parts that use them: each such
+  // part is charged its share, so the last users of the global maps see
+  // their whole cost. Passes repeat while parts switch.
+  const double global_bits = aligned ? EstimateBits(global_frames->alignment) : 0;
+  // A part's own-map estimates do not depend on the pass (only its share
+  // of the global maps' cost, and so the rate to beat, does): each is made
+  // once and kept. A part's builds live here between passes with their PCA
+  // dropped, and a winner of a later pass is built again (the same
+  // deterministic build).
+  struct OwnTrial {
+    bool evaluated[2] = {false, false};  // affine, similarity
+    bool usable[2] = {false, false};
+    double bits[2] = {0, 0};
+    OwnBuild build[2];
+  };
+  std::vector<OwnTrial> tried(seg.part_count);
+  for (int pass = 0; pass < 4; ++pass) {
+    int users = 0;
+    for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
+    if (users == 0) break;
+    std::vector<uint32_t> todo;
+    for (uint32_t p = 0; p < seg.part_count; ++p)
+      if (!parts[p].own_alignment) todo.push_back(p);
+    // Each part's trial is independent of the others'.
+    std::vector<PartData> winner(todo.size());
+    std::vector<PartCandidate> winner_candidate(todo.size());
+    std::vector<char> take(todo.size(), 0);
+    ParallelFor(todo.size(), o.threads, [&](size_t t) {
+      const uint32_t p = todo[t];
+      const int k = alloc.k[p];
+      const double np = double(parts[p].membership.vertices.size());
+      const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
+      const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
+      double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
+      OwnTrial& trial = tried[p];
+      int pick = -1;
+      // Own maps, similarity (7 values a frame) first: its estimate then
+      // bounds the affine one (12), which a rigid part does not need.
+      for (int v : {1, 0}) {
+        OwnBuild& b = trial.build[v];
+        if (!trial.evaluated[v]) {
+          if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, best_bits)) {
+            PartCandidate c = b.candidate;
+            c.pca = &b.part.pca;
+            c.bases = &b.part.bases;
+            const Allocation theirs = AllocateAtStep({c}, m, given, alloc.delta);
+            trial.evaluated[v] = true;
+            trial.usable[v] = theirs.feasible;
+            trial.bits[v] = theirs.bits;
+          } else if (b.singular) {
+            trial.evaluated[v] = true;  // never usable
+          }  // else its bound is above the rate to beat: not evaluated (a later pass may beat higher)
+        }
+        if (trial.evaluated[v] && trial.usable[v] && trial.bits[v] < best_bits) {
+          best_bits = trial.bits[v];
+          pick = v;
+        }
+      }
+      if (pick >= 0) {
+        OwnBuild& b = trial.build[pick];
+        b.MakeIfBelow(a, o, *global_frames, parts[p].membership, pick == 1, budget, INFINITY);
+        winner[t] = std::move(b.part);
+        winner_candidate[t] = b.candidate;
+        take[t] = 1;
+      }
+      for (OwnBuild& b : trial.build) {  // only the winner's PCA is held past its trial
+        b.part = PartData();
+        b.built = false;  // a later pass's winner is built again
+      }
+    });
+    int switched_now = 0;
+    for (size_t t = 0; t < todo.size(); ++t) {
+      if (!take[t]) continue;
+      const uint32_t p = todo[t];
+      parts[p] = std::move(winner[t]);
+      candidates[p] = winner_candidate[t];
+      candidates[p].pca = &parts[p].pca;
+      candidates[p].bases = &parts[p].bases;
+      ++switched_now;
+    }
+    switched += switched_now;
+    if (switched_now == 0) break;
+  }
+  if (switched) {
+    alloc = AllocateComponents(candidates, m, kAim * budget * (1 - kAlignShare - kMeanShare));
+    layout->bits = LayoutBits(*layout, global_frames->alignment, a.vertex_count);
+  }
 }
 
 // The decompositions tried: the thresholds as given, and (when adaptive)
@@ -344,6 +511,35 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   size_t chosen = 0;
   for (size_t i = 1; i < layouts.size(); ++i)
     if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  // Per-part maps can reorder the layouts: many parts look dear while they
+  // all share the global maps (or none), and cheap once rigid pieces carry
+  // their own (chickenCrossing at 0.1 %: its 24-part layout ranks second
+  // of three without maps and makes a file 11 % smaller than the first's).
+  // The chosen layout's map trial runs here; where it cut the estimate by
+  // more than kMapsReorder and the frames are small (each build is a part's
+  // full PCA), every other layout gets its trial too and the layouts are
+  // ranked again.
+  if (MayTryOwnMaps(a, o) && std::isfinite(layouts[chosen].bits)) {
+    const bool small = 3 * uint64_t(a.vertex_count) * m <= kSmallFramesCoordinates;
+    if (!small)  // only the chosen layout is tried: the others' memory goes first
+      for (size_t i = 0; i < layouts.size(); ++i)
+        if (i != chosen) layouts[i] = Layout();
+    say("trying per-part maps");
+    TryOwnMaps(a, o, budget, frames[g].prepared, &layouts[chosen]);
+    if (small && layouts.size() > 1 && layouts[chosen].bits < kMapsReorder * layouts[chosen].bits_unmapped) {
+      say("trying per-part maps on " + std::to_string(layouts.size() - 1) + " more decompositions");
+      for (size_t i = 0; i < layouts.size(); ++i)
+        if (i != chosen && std::isfinite(layouts[i].bits))
+          TryOwnMaps(a, o, budget, frames[g].prepared, &layouts[i]);
+      for (size_t i = 0; i < layouts.size(); ++i)
+        if (std::isfinite(layouts[i].bits))
+          say("decomposition " + std::to_string(i + 1) + ": " + std::to_string(layouts[i].seg.part_count) +
+              " parts, estimated " + std::to_string(int64_t(layouts[i].bits / 8)) + " bytes");
+      chosen = 0;
+      for (size_t i = 1; i < layouts.size(); ++i)
+        if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+    }
+  }
   for (size_t i = 0; i < layouts.size(); ++i)
     if (i != chosen) layouts[i] = Layout();
   // Eq. 6 boundary smoothing, when asked for: the smoothed decomposition is
@@ -378,13 +574,15 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     smoothed_layout.frames.subspace = BasisOnly(*smoothed_layout.frames.subspace);
   try {
     // Within 5 % by estimate the smoothed file is made and compared.
-    const bool confirm = smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits;
+    // (Both without part maps: the smoothed layout takes the chosen one's.)
+    const bool confirm =
+        smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits_unmapped;
     LayoutStart ended;
     EncodeResult r = EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget, nullptr, &ended);
     if (confirm) {
       try {
         EncodeResult s = EncodeLayout(a, o, graph, std::move(smoothed_layout), budget, &ended);
-        if (BetterResult(s, r)) return s;
+        if (BetterResult(s, r)) r = std::move(s);
       } catch (const Error&) {
         // its maps turned singular when requantized: the unsmoothed file stands
       }
@@ -442,10 +640,8 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   say(std::to_string(seg.part_count) + " parts: PCA per part");
   double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare);
 
-  // A part's own maps can make a rigid part nearly static; they are kept
-  // where the estimated rate, maps included, beats what the part has now
-  // (the global maps, or none).
-  const bool forced_similarity = o.align == Alignment::kSimilarity;
+  // Each part's maps: those of the layout `start` ended with, or those the
+  // map trial chose (EncodeMotion runs it, TryOwnMaps, to rank the layouts).
   if (start) {
     for (uint32_t p = 0; p < seg.part_count; ++p) {
       parts[p].own_alignment = start->own_alignment[p] != 0;
@@ -454,97 +650,6 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       // (under --align similarity it solved its own in BuildLayout).
       if (!parts[p].own_subspace) parts[p].own_subspace = start->own_subspace[p];
     }
-  } else if (m > 1 && o.part_alignment && !forced_similarity && o.align != Alignment::kNone) {
-    say("trying per-part maps");
-    int switched = 0;
-    // The global maps are paid once by the parts that use them: each such
-    // part is charged its share, so the last users of the global maps see
-    // their whole cost. Passes repeat while parts switch.
-    const double global_bits = aligned ? EstimateBits(global_frames->alignment) : 0;
-    // A part's own-map candidates do not depend on the pass (only its share
-    // of the global maps' cost does): each is built once, its estimate kept,
-    // and a part that switches in a later pass builds the winner again (the
-    // same deterministic build) instead of every pass rebuilding them all.
-    struct OwnTrial {
-      bool tried = false;
-      bool usable[2] = {false, false};  // affine, similarity
-      double bits[2] = {0, 0};
-    };
-    std::vector<OwnTrial> tried(seg.part_count);
-    for (int pass = 0; pass < 4; ++pass) {
-      int users = 0;
-      for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
-      if (users == 0) break;
-      std::vector<uint32_t> todo;
-      for (uint32_t p = 0; p < seg.part_count; ++p)
-        if (!parts[p].own_alignment) todo.push_back(p);
-      // Each part's trial is independent of the others'.
-      std::vector<PartData> trial(todo.size());
-      std::vector<PartCandidate> trial_candidate(todo.size());
-      std::vector<char> take(todo.size(), 0);
-      ParallelFor(todo.size(), o.threads, [&](size_t t) {
-        const uint32_t p = todo[t];
-        const int k = alloc.k[p];
-        const double np = double(parts[p].membership.vertices.size());
-        const double noise = double(k) * (3.0 * np + m) * alloc.delta * alloc.delta / 12;
-        const double given = (parts[p].pca.Residual(k) + noise) * parts[p].amplification;
-        double best_bits = AllocateAtStep({candidates[p]}, m, given, alloc.delta).bits + global_bits / users;
-        auto build = [&](bool similarity, PartData* own) {
-          own->membership = parts[p].membership;
-          PartCandidate c = BuildPart(a, *global_frames, nullptr, true, similarity, budget, 0, o.part_pca_subspace, own);
-          own->y = Eigen::MatrixXd();  // the requantization below rebuilds every part's frames
-          return c;
-        };
-        OwnTrial& cached = tried[p];
-        if (cached.tried) {
-          int pick = -1;
-          for (int v = 0; v < 2; ++v)
-            if (cached.usable[v] && cached.bits[v] < best_bits) {
-              best_bits = cached.bits[v];
-              pick = v;
-            }
-          if (pick >= 0) {
-            trial_candidate[t] = build(pick == 1, &trial[t]);
-            take[t] = 1;
-          }
-          return;
-        }
-        cached.tried = true;
-        // Own maps, affine (12 values a frame) or similarity (7): a rigid
-        // part needs no more than a similarity.
-        for (bool similarity : {false, true}) {
-          PartData own;
-          PartCandidate own_candidate;
-          try {
-            own_candidate = build(similarity, &own);
-          } catch (const Error&) {
-            continue;  // maps of this part are singular once quantized: it keeps what it has
-          }
-          Allocation theirs = AllocateAtStep({own_candidate}, m, given, alloc.delta);
-          cached.usable[similarity] = theirs.feasible;
-          cached.bits[similarity] = theirs.bits;
-          if (theirs.feasible && theirs.bits < best_bits) {
-            best_bits = theirs.bits;
-            trial[t] = std::move(own);
-            trial_candidate[t] = own_candidate;
-            take[t] = 1;
-          }
-        }
-      });
-      int switched_now = 0;
-      for (size_t t = 0; t < todo.size(); ++t) {
-        if (!take[t]) continue;
-        const uint32_t p = todo[t];
-        parts[p] = std::move(trial[t]);
-        candidates[p] = trial_candidate[t];
-        candidates[p].pca = &parts[p].pca;
-        candidates[p].bases = &parts[p].bases;
-        ++switched_now;
-      }
-      switched += switched_now;
-      if (switched_now == 0) break;
-    }
-    if (switched) alloc = AllocateComponents(candidates, m, pca_budget);
   }
 
   // Now that the bases' step is known, maps and means are quantized again

@@ -36,6 +36,14 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
   return x.bytes.size() < y.bytes.size();
 }
 
+// Frames of at most this many coordinates (3 N M) are small enough for
+// extra encoder work that pays in bytes (a landing round below, the per-part
+// map trial on every decomposition) to stay within seconds. On the
+// large-character stand-in (33 802 vertices, windows of about 524 frames,
+// 5.3e7 coordinates) such work took its encode past issue 12's bound of
+// 60 s; chickenCrossing has 3.6e6.
+inline constexpr uint64_t kSmallFramesCoordinates = uint64_t(1) << 24;
+
 // When a refinement loop (one per single-pass plan, per layout of parts,
 // per window) may stop. A file that meets the target at kLandLow of it or
 // more is kept, except that the first one under kLandHigh gets one more
@@ -44,16 +52,13 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
 // value per 1 %. That round is the last whatever it gives (the smallest
 // file that met stands), so the rule costs at most one round, and it is
 // given only where a round is cheap: frames of at most
-// kExtraRoundCoordinates coordinates (3 N M). On the large-character
-// stand-in (33 802 vertices, windows of about 524 frames) a round is
-// seconds, and extra ones took its encode past issue 12's bound of 60 s.
+// kSmallFramesCoordinates coordinates.
 inline constexpr double kLandLow = 0.9, kLandHigh = 0.95;
-inline constexpr uint64_t kExtraRoundCoordinates = uint64_t(1) << 24;
 
 class LandingRule {
  public:
   // `coordinates`: 3 N M of the frames the loop encodes.
-  explicit LandingRule(uint64_t coordinates) : extra_allowed_(coordinates <= kExtraRoundCoordinates) {}
+  explicit LandingRule(uint64_t coordinates) : extra_allowed_(coordinates <= kSmallFramesCoordinates) {}
 
   // `can_aim_closer`: the loop's next round would move toward the target
   // (not, e.g., halve the step when K is fixed and the model has no room).
