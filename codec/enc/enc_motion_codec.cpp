@@ -38,6 +38,7 @@ constexpr double kAim = 0.95;
 constexpr int kMaxAttempts = 8;
 constexpr int kConvergenceAttempts = 12;  // finer-only rounds after kMaxAttempts
 constexpr int kMaxPartComponents = 96;
+constexpr int kMaxRequantizations = 3;  // of maps and means, in a layout's refinement
 // Layout ranking with per-part maps (EncodeMotion): the map trial of every
 // layout runs when the chosen one's cut its estimate below this share.
 constexpr double kMapsReorder = 0.9;
@@ -285,6 +286,9 @@ struct OwnBuild {
     PartData d;
     d.membership = membership;
     try {
+      // At budget shares (noise step 0) the candidate's maps and mean are a
+      // fixed cost (fixed_step 0), which is what makes fixed_bits a bound on
+      // its allocation's bits: every component adds at least one bit.
       fixed_bits = PrepareOwnFrames(a, similarity, budget, 0, &d);
     } catch (const Error&) {
       singular = true;  // maps of this part are singular once quantized: it keeps what it has
@@ -296,6 +300,8 @@ struct OwnBuild {
                           /*frames_ready=*/true);
     d.y = Eigen::MatrixXd();
     part = std::move(d);
+    candidate.pca = nullptr;  // they pointed into `d`; set where read
+    candidate.bases = nullptr;
     built = true;
     return true;
   }
@@ -376,10 +382,11 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
       }
       if (pick >= 0) {
         OwnBuild& b = trial.build[pick];
-        b.MakeIfBelow(a, o, *global_frames, parts[p].membership, pick == 1, budget, INFINITY);
-        winner[t] = std::move(b.part);
-        winner_candidate[t] = b.candidate;
-        take[t] = 1;
+        if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, pick == 1, budget, INFINITY)) {
+          winner[t] = std::move(b.part);
+          winner_candidate[t] = b.candidate;
+          take[t] = 1;
+        }
       }
       for (OwnBuild& b : trial.build) {  // only the winner's PCA is held past its trial
         b.part = PartData();
@@ -514,7 +521,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // Per-part maps can reorder the layouts: many parts look dear while they
   // all share the global maps (or none), and cheap once rigid pieces carry
   // their own (chickenCrossing at 0.1 %: its 24-part layout ranks second
-  // of three without maps and makes a file 11 % smaller than the first's).
+  // of three without maps and makes a file 13 % smaller than the first's).
   // The chosen layout's map trial runs here; where it cut the estimate by
   // more than kMapsReorder and the frames are small (each build is a part's
   // full PCA), every other layout gets its trial too and the layouts are
@@ -813,8 +820,12 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     alloc = AllocateComponents(candidates, m, pca_budget);
     // Maps and means follow the bases' step when it has moved far (they
     // carry all the error of rigid parts); each rebuild redoes the PCAs.
-    if (requantized < 3 && std::abs(alloc.delta / noise_step - 1) > 0.3) {
+    if (requantized < kMaxRequantizations && std::abs(alloc.delta / noise_step - 1) > 0.3) {
       requantize(alloc.delta);
+      // After the last requantization the maps and means stay where they
+      // are: the allocation prices them as fixed from then on.
+      if (requantized == kMaxRequantizations)
+        for (PartCandidate& c : candidates) c.fixed_step = 0;
       alloc = AllocateComponents(candidates, m, pca_budget);
     }
     delta = alloc.delta;
