@@ -400,6 +400,26 @@ TEST(MotionCodec, RigidPiecesCostFarLessThanOnePca) {
   }
 }
 
+// The map trial skips a part's own-map PCA where its maps and mean alone
+// cost at least what the part has (OwnBuild). That bound is meant to be
+// exact: the file must be the one made with every PCA, here on rigid
+// pieces (similarity maps win at little more than their maps and mean
+// cost) and on a connected biped. A bound off by 2x changes these files
+// (checked); one off by 25 % does not, so this guards the bound's logic,
+// not its last bit.
+TEST(MotionCodec, SkippingMapTrialBuildsChangesNothing) {
+  const Animation inputs[] = {corpus::GenerateFamily(corpus::Family::kRigidPieces, {48, 200, 30}),
+                              corpus::GenerateFamily(corpus::Family::kBiped, {16, 60, 30})};
+  for (const Animation& a : inputs) {
+    EncodeOptions o;
+    o.target_error = 0.1;
+    const EncodeResult pruned = EncodeMotion(a, o);
+    o.prune_map_trial = false;
+    const EncodeResult full = EncodeMotion(a, o);
+    EXPECT_EQ(pruned.bytes, full.bytes) << a.source;
+  }
+}
+
 // The decomposition settings are ranked by estimate, first without part
 // maps. On chickenCrossing at 0.1 % the 24-part setting ranks second
 // without them and makes the smallest file with them: the default must

@@ -363,7 +363,8 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
       for (int v : {1, 0}) {
         OwnBuild& b = trial.build[v];
         if (!trial.evaluated[v]) {
-          if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, best_bits)) {
+          const double beat = o.prune_map_trial ? best_bits : INFINITY;
+          if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, beat)) {
             PartCandidate c = b.candidate;
             c.pca = &b.part.pca;
             c.bases = &b.part.bases;

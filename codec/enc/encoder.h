@@ -36,6 +36,11 @@ struct EncodeOptions {
   int passes = 3;           // motion: 2 = components + growing, 3 = also split large parts
   int overlap = 1;          // motion: rings of shared, blended vertices on part borders (bench/results.md)
   bool part_alignment = true;  // motion: give parts their own maps where that measures smaller
+  // motion: the map trial makes a part's own-map PCA only where that part's
+  // maps and mean alone cost less than what it has, a bound no k can beat,
+  // so the choices are those of making every PCA. Off: every PCA is made,
+  // for tests that check that the bound changes nothing.
+  bool prune_map_trial = true;
   // motion: also score the chosen decomposition with Eq. 6 boundary smoothing,
   // encode it when its estimate is close and keep it where its file is
   // smaller. On: never larger, and 2-10 % smaller on four of eleven corpus
