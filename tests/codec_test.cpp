@@ -77,7 +77,12 @@ TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
     r.error.kg_percent = kg;
     return r;
   };
-  const uint64_t small = 3 * 3030 * 400, large = enc::kSmallFramesCoordinates + 1;
+  // chickenCrossing's frames and a window of the large-character stand-in.
+  const bool small = enc::SmallFrames(3030, 400), large = enc::SmallFrames(33802, 524);
+  ASSERT_TRUE(small);
+  ASSERT_FALSE(large);
+  EXPECT_TRUE(enc::SmallFrames(1, uint32_t(enc::kSmallFramesCoordinates / 3)));
+  EXPECT_FALSE(enc::SmallFrames(1, uint32_t(enc::kSmallFramesCoordinates / 3) + 1));
   {
     enc::LandingRule rule(small);
     EXPECT_FALSE(rule.Stop(result(false, 1.2), 1.0, true));  // missed

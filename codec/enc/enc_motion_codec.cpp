@@ -516,9 +516,13 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
                 }
                 layouts[i + 1].description = describe(settings[distinct[i + 1]]);
               });
-  size_t chosen = 0;
-  for (size_t i = 1; i < layouts.size(); ++i)
-    if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+  auto cheapest = [&layouts] {
+    size_t best = 0;
+    for (size_t i = 1; i < layouts.size(); ++i)
+      if (layouts[i].bits < layouts[best].bits) best = i;
+    return best;
+  };
+  size_t chosen = cheapest();
   // Per-part maps can reorder the layouts: many parts look dear while they
   // all share the global maps (or none), and cheap once rigid pieces carry
   // their own (chickenCrossing at 0.1 %: its 24-part layout ranks second
@@ -528,7 +532,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // full PCA), every other layout gets its trial too and the layouts are
   // ranked again.
   if (MayTryOwnMaps(a, o) && std::isfinite(layouts[chosen].bits)) {
-    const bool small = 3 * uint64_t(a.vertex_count) * m <= kSmallFramesCoordinates;
+    const bool small = SmallFrames(a.vertex_count, m);
     if (!small)  // only the chosen layout is tried: the others' memory goes first
       for (size_t i = 0; i < layouts.size(); ++i)
         if (i != chosen) layouts[i] = Layout();
@@ -543,9 +547,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
         if (std::isfinite(layouts[i].bits))
           say("decomposition " + std::to_string(i + 1) + ": " + std::to_string(layouts[i].seg.part_count) +
               " parts, estimated " + std::to_string(int64_t(layouts[i].bits / 8)) + " bytes");
-      chosen = 0;
-      for (size_t i = 1; i < layouts.size(); ++i)
-        if (layouts[i].bits < layouts[chosen].bits) chosen = i;
+      chosen = cheapest();
     }
   }
   for (size_t i = 0; i < layouts.size(); ++i)
@@ -759,7 +761,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     reached.similarity.push_back(d.similarity ? 1 : 0);
     reached.own_subspace.push_back(d.own_subspace);
   }
-  LandingRule landing(3 * uint64_t(a.vertex_count) * a.frame_count);
+  LandingRule landing(SmallFrames(a.vertex_count, a.frame_count));
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     attempt_budget = pca_budget;
     say("quantizing " + std::to_string(seg.part_count) + " parts (attempt " + std::to_string(attempt) + ")");

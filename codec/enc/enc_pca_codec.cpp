@@ -140,7 +140,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   int k = plan.k;
   double delta = plan.delta;
   double table_budget = budget;  // what the maps' and mean's steps are derived from
-  enc::LandingRule landing(3 * uint64_t(n) * m);
+  enc::LandingRule landing(enc::SmallFrames(n, m));
   for (int attempt = 1; attempt <= kMaxAttempts + kConvergenceAttempts; ++attempt) {
     say("quantizing K=" + std::to_string(k) + " (attempt " + std::to_string(attempt) + ")");
     const enc::Prepared& p = plan.prepared;

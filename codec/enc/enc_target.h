@@ -43,6 +43,9 @@ inline bool BetterResult(const EncodeResult& x, const EncodeResult& y) {
 // 5.3e7 coordinates) such work took its encode past issue 12's bound of
 // 60 s; chickenCrossing has 3.6e6.
 inline constexpr uint64_t kSmallFramesCoordinates = uint64_t(1) << 24;
+inline bool SmallFrames(uint32_t vertex_count, uint32_t frame_count) {
+  return 3 * uint64_t(vertex_count) * frame_count <= kSmallFramesCoordinates;
+}
 
 // When a refinement loop (one per single-pass plan, per layout of parts,
 // per window) may stop. A file that meets the target at kLandLow of it or
@@ -57,8 +60,8 @@ inline constexpr double kLandLow = 0.9, kLandHigh = 0.95;
 
 class LandingRule {
  public:
-  // `coordinates`: 3 N M of the frames the loop encodes.
-  explicit LandingRule(uint64_t coordinates) : extra_allowed_(coordinates <= kSmallFramesCoordinates) {}
+  // `small`: SmallFrames of the frames the loop encodes.
+  explicit LandingRule(bool small) : extra_allowed_(small) {}
 
   // `can_aim_closer`: the loop's next round would move toward the target
   // (not, e.g., halve the step when K is fixed and the model has no room).
