@@ -420,6 +420,44 @@ TEST(MotionCodec, SkippingMapTrialBuildsChangesNothing) {
   }
 }
 
+// The map trial solves its own-map PCAs in a sketched time subspace
+// (EncodeOptions::sketch_map_trial): rigid pieces over 200 frames are the
+// case it is for (every part tries its own maps). The sketch must be used
+// (the progress report counts the PCAs made either way) and cost at most
+// 1 % in size against the trial with every PCA in full.
+TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kRigidPieces, {48, 200, 30});
+  struct Trial {
+    EncodeResult result;
+    int pcas = 0, sketched = 0;
+  };
+  auto encode = [&a](double target, bool sketch) {
+    Trial t;
+    EncodeOptions o;
+    o.target_error = target;
+    o.sketch_map_trial = sketch;
+    o.progress = [&t](const std::string& s) {
+      int parts = 0, pcas = 0, sketched = 0;
+      if (std::sscanf(s.c_str(), "per-part maps of %d parts: %d PCAs, %d in a sketched", &parts, &pcas, &sketched) == 3)
+        t.pcas += pcas, t.sketched += sketched;
+    };
+    t.result = EncodeMotion(a, o);
+    return t;
+  };
+  for (double target : {0.5, 0.1}) {
+    const Trial sketched = encode(target, true), full = encode(target, false);
+    ASSERT_TRUE(sketched.result.target_met && full.result.target_met) << target;
+    EXPECT_LE(MeasureError(a, DecodeAnimation(sketched.result.bytes, "rigid pieces").positions.data()).kg_percent,
+              target);
+    std::printf("[ sketch ] target %.1f%%: %d PCAs, %d sketched, %zu bytes; in full: %d PCAs, %zu bytes\n", target,
+                sketched.pcas, sketched.sketched, sketched.result.bytes.size(), full.pcas, full.result.bytes.size());
+    EXPECT_GT(full.pcas, 0) << target;
+    EXPECT_EQ(full.sketched, 0) << target;
+    EXPECT_GE(2 * sketched.sketched, sketched.pcas) << target;  // most of them
+    EXPECT_LE(double(sketched.result.bytes.size()), 1.01 * double(full.result.bytes.size())) << target;
+  }
+}
+
 // The decomposition settings are ranked by estimate, first without part
 // maps. On chickenCrossing at 0.1 % the 24-part setting ranks second
 // without them and makes the smallest file with them: the default must

@@ -180,3 +180,58 @@ TEST(TimeSubspace, NotUsedWhereItSavesNothing) {
   const Eigen::MatrixXd noise = Eigen::MatrixXd::NullaryExpr(600, 200, [&] { return normal(rng); });
   EXPECT_FALSE(enc::DominantTimeSubspace(noise, 1e-3 * noise.squaredNorm(), &s));
 }
+
+// The sketched time subspace (SketchedTimeSubspace + ProjectedPca) that
+// the map trial solves its PCAs in, against the exact PCA of the same data.
+TEST(SketchedSubspace, LeadingComponentsMatchTheExactPcaAndEstimatesAreNeverOptimistic) {
+  // A part's frames: a decaying spectrum over 400 frames (sigma_j = e^(-0.05 j)).
+  const Eigen::MatrixXd y = Data(378, 400, false);
+  const enc::GramPca exact = enc::ComputeGramPca(y);
+  enc::TimeSubspace s;
+  ASSERT_TRUE(enc::SketchedTimeSubspace(y, 32, &s));
+  ASSERT_EQ(s.v.cols(), 32);
+  EXPECT_LT((s.v.transpose() * s.v - Eigen::MatrixXd::Identity(32, 32)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((s.z - y * s.v).cwiseAbs().maxCoeff(), 1e-9 * y.cwiseAbs().maxCoeff());
+  Eigen::MatrixXd bases;
+  const enc::GramPca sketch = enc::ProjectedPca(s.z, s.v, y.squaredNorm(), 96, &bases);
+  const double top = exact.energy(0);
+  // What the encoder lets a part take from a sketch of width 32: up to 16
+  // components, whose energies and spatial bases are nearly the exact
+  // ones' even on this slowly decaying spectrum (energies 10 % apart; the
+  // error grows towards the sketch's middle: 2e-6 at j = 0, 1e-4 at 7, 3e-3 at 14).
+  const Eigen::MatrixXd reference = enc::SpatialBases(y, exact, 16);
+  for (int j = 0; j < 16; ++j) {
+    EXPECT_NEAR(sketch.energy(j), exact.energy(j), (j < 8 ? 3e-4 : 1e-2) * exact.energy(j)) << j;
+    EXPECT_GT(std::abs(bases.col(j).dot(reference.col(j))), 0.99) << j;
+  }
+  // Ritz values never exceed the eigenvalues (interlacing), so the
+  // residual of every k through the sketch is at least the exact one: the
+  // rates the trial estimates are never optimistic.
+  for (int k = 0; k <= 32; ++k) EXPECT_GE(sketch.Residual(k), exact.Residual(k) * (1 - 1e-12) - 1e-12 * top) << k;
+  EXPECT_NEAR(sketch.Residual(0), y.squaredNorm(), 1e-9 * y.squaredNorm());
+}
+
+TEST(SketchedSubspace, ExactWhereTheMotionHasLowRank) {
+  // Rank-10 motion: a sketch of width 24 holds all of it.
+  const Eigen::MatrixXd y = Data(450, 300, false).leftCols(10) * Data(300, 300, false).leftCols(10).transpose();
+  enc::TimeSubspace s;
+  ASSERT_TRUE(enc::SketchedTimeSubspace(y, 24, &s));
+  Eigen::MatrixXd bases;
+  const enc::GramPca sketch = enc::ProjectedPca(s.z, s.v, y.squaredNorm(), 96, &bases);
+  const enc::GramPca exact = enc::ComputeGramPca(y);
+  EXPECT_EQ(sketch.rank, 10);
+  for (int k = 0; k <= 10; ++k) EXPECT_NEAR(sketch.Residual(k), exact.Residual(k), 1e-9 * exact.energy(0)) << k;
+}
+
+TEST(SketchedSubspace, DeterministicAndRefusedWhereItSavesNothing) {
+  const Eigen::MatrixXd y = Data(378, 400, false);
+  enc::TimeSubspace a, b;
+  ASSERT_TRUE(enc::SketchedTimeSubspace(y, 20, &a));
+  ASSERT_TRUE(enc::SketchedTimeSubspace(y, 20, &b));
+  EXPECT_EQ(a.v, b.v);  // the same bits: the encoder's output may not depend on the run
+  enc::TimeSubspace s;
+  EXPECT_FALSE(enc::SketchedTimeSubspace(Data(300, 100, false), 20, &s));  // too few frames
+  EXPECT_FALSE(enc::SketchedTimeSubspace(y, 201, &s));                     // over half of them
+  EXPECT_FALSE(enc::SketchedTimeSubspace(y, 0, &s));
+  EXPECT_FALSE(enc::SketchedTimeSubspace(Data(300, 400, false).topRows(12), 20, &s));  // fewer rows than width
+}

@@ -58,6 +58,7 @@ struct PartData {
   // rebuilt frames' PCA is solved in this subspace (J x J) instead of over
   // all frames again; what it misses is counted as error (ProjectedPca).
   std::shared_ptr<const TimeSubspace> own_subspace;
+  bool sketched = false;  // its PCA was solved in a sketched time subspace (BuildPart)
 };
 
 // KG error over each part's own vertices, for the part table report.
@@ -141,9 +142,12 @@ double PrepareOwnFrames(const Animation& a, bool similarity, double budget, doub
 }
 
 // `frames_ready`: PrepareOwnFrames has filled d with these settings.
+// `sketch_width` > 0: a part with its own maps and no subspace yet solves
+// its PCA in a sketched time subspace of that width where it can
+// (SketchedTimeSubspace), instead of the full PCA.
 PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSubspace* subspace, bool own_alignment,
                         bool similarity, double budget, double noise_step, bool keep_subspace, PartData* d,
-                        bool frames_ready = false) {
+                        bool frames_ready = false, Eigen::Index sketch_width = 0) {
   // One part holding the whole mesh may need every component (noise, long
   // rich clips); parts of a decomposition are capped to bound the bases.
   const bool whole_mesh = d->membership.vertices.size() == a.vertex_count;
@@ -185,11 +189,15 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
                            mean * subspace->v_sum.transpose();
       }
     d->pca = ProjectedPca(z, subspace->v, d->y.squaredNorm(), wanted, &d->bases);
-  } else {
-    d->pca = ComputeGramPca(d->y, wanted);
   }
+  TimeSubspace sketch;
+  const bool sketched = own_alignment && !own_projected && !whole_mesh && sketch_width > 0 &&
+                        SketchedTimeSubspace(d->y, sketch_width, &sketch);
+  d->sketched = sketched;
+  if (sketched) d->pca = ProjectedPca(sketch.z, sketch.v, d->y.squaredNorm(), wanted, &d->bases);
+  else if (!projected && !own_projected) d->pca = ComputeGramPca(d->y, wanted);
   const int kmax = whole_mesh ? d->pca.rank : std::min(d->pca.rank, kMaxPartComponents);
-  if (!projected && !own_projected) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
+  if (!projected && !own_projected && !sketched) d->bases = SpatialBases(d->y, d->pca, kmax);  // ProjectedPca wrote them
   if (own_alignment && keep_subspace && !own_projected) {
     // Kept for the rebuilds where it saves work (at least 128 frames, at
     // most half of them in the subspace), as the clip's subspace is.
@@ -274,14 +282,22 @@ bool MayTryOwnMaps(const Animation& a, const EncodeOptions& o) {
 // bound is exact, so the map trial picks what it would with every build.
 struct OwnBuild {
   bool bounded = false, singular = false, built = false;
+  // The width of the sketched time subspace the PCA is solved in (0: the
+  // full PCA), fixed at the first build so that a rebuild is the same.
+  Eigen::Index sketch_width = 0;
   double fixed_bits = INFINITY;  // mean and maps, once bounded
   PartData part;                 // once built; frames dropped (EncodeLayout rebuilds them)
   PartCandidate candidate;       // pca and bases: set them to part's where it is read
 
+  // PCAs made, for the progress report: in full and in a sketch.
+  struct Work {
+    std::atomic<int> full{0}, sketched{0};
+  };
+
   // Bounds the build, and builds it where the bound is below `beat` (or
   // `beat` is infinite). Returns whether it is built.
   bool MakeIfBelow(const Animation& a, const EncodeOptions& o, const Prepared& global, const PartMembership& membership,
-                   bool similarity, double budget, double beat) {
+                   bool similarity, double budget, double beat, Work* work) {
     if (built || singular || (bounded && !(fixed_bits < beat))) return built;
     PartData d;
     d.membership = membership;
@@ -297,7 +313,8 @@ struct OwnBuild {
     bounded = true;
     if (!(fixed_bits < beat)) return false;  // no k can beat what the part has: no PCA
     candidate = BuildPart(a, global, nullptr, true, similarity, budget, 0, o.part_pca_subspace, &d,
-                          /*frames_ready=*/true);
+                          /*frames_ready=*/true, sketch_width);
+    ++(d.sketched ? work->sketched : work->full);
     d.y = Eigen::MatrixXd();
     part = std::move(d);
     candidate.pca = nullptr;  // they pointed into `d`; set where read
@@ -306,6 +323,20 @@ struct OwnBuild {
     return true;
   }
 };
+
+// The map trial's PCAs are solved in a sketched time subspace
+// (SketchedTimeSubspace) a few times wider than the part's k under the
+// global maps: at 400 frames a fifth of a full PCA's time, and what the
+// sketch misses is counted as error. A part whose allocation through the
+// sketch takes more than half of it is built in full. One that misses its
+// share of the error with less is not: its next components are below the
+// quantization noise, which a full PCA's are too (11 of 11 such parts of
+// chickenCrossing at 0.5 % missed in full as well).
+constexpr Eigen::Index kSketchMinWidth = 16;
+Eigen::Index SketchWidth(int k, uint32_t frames) {
+  return std::min<Eigen::Index>(frames / 2, std::max<Eigen::Index>(kSketchMinWidth, 2 * Eigen::Index(k) + 8));
+}
+bool SketchHolds(const Allocation& a, Eigen::Index width) { return 2 * Eigen::Index(a.k[0]) <= width; }
 
 // The per-part map trial: a part's own maps can make a rigid part nearly
 // static; they are kept where the estimated rate, maps included, beats
@@ -338,6 +369,7 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
     OwnBuild build[2];
   };
   std::vector<OwnTrial> tried(seg.part_count);
+  OwnBuild::Work work;
   for (int pass = 0; pass < 4; ++pass) {
     int users = 0;
     for (const PartData& d : parts) users += d.own_alignment ? 0 : 1;
@@ -364,11 +396,22 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
         OwnBuild& b = trial.build[v];
         if (!trial.evaluated[v]) {
           const double beat = o.prune_map_trial ? best_bits : INFINITY;
-          if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, beat)) {
+          if (!b.bounded && o.sketch_map_trial) b.sketch_width = SketchWidth(k, m);
+          if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, beat, &work)) {
             PartCandidate c = b.candidate;
             c.pca = &b.part.pca;
             c.bases = &b.part.bases;
-            const Allocation theirs = AllocateAtStep({c}, m, given, alloc.delta);
+            Allocation theirs = AllocateAtStep({c}, m, given, alloc.delta);
+            if (b.part.sketched && !SketchHolds(theirs, b.sketch_width)) {
+              // The part needs more of its subspace than a sketch gives
+              // accurately: the full PCA, from now on.
+              b = OwnBuild();
+              b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, INFINITY, &work);
+              c = b.candidate;
+              c.pca = &b.part.pca;
+              c.bases = &b.part.bases;
+              theirs = AllocateAtStep({c}, m, given, alloc.delta);
+            }
             trial.evaluated[v] = true;
             trial.usable[v] = theirs.feasible;
             trial.bits[v] = theirs.bits;
@@ -383,7 +426,7 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
       }
       if (pick >= 0) {
         OwnBuild& b = trial.build[pick];
-        if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, pick == 1, budget, INFINITY)) {
+        if (b.MakeIfBelow(a, o, *global_frames, parts[p].membership, pick == 1, budget, INFINITY, &work)) {
           winner[t] = std::move(b.part);
           winner_candidate[t] = b.candidate;
           take[t] = 1;
@@ -411,6 +454,10 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
     alloc = AllocateComponents(candidates, m, kAim * budget * (1 - kAlignShare - kMeanShare));
     layout->bits = LayoutBits(*layout, global_frames->alignment, a.vertex_count);
   }
+  if (o.progress)
+    o.progress("per-part maps of " + std::to_string(seg.part_count) + " parts: " +
+               std::to_string(work.full + work.sketched) + " PCAs, " + std::to_string(work.sketched) +
+               " in a sketched subspace; " + std::to_string(switched) + " parts switched");
 }
 
 // The decompositions tried: the thresholds as given, and (when adaptive)

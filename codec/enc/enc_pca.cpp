@@ -1,8 +1,10 @@
 #include "codec/enc/enc_pca.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace mpca::enc {
 
@@ -215,6 +217,41 @@ bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubs
   }
   out->v_sum = out->v.transpose() * Eigen::VectorXd::Ones(m);
   out->z.resize(0, 0);
+  return true;
+}
+
+namespace {
+
+// Orthonormal columns spanning those of x (m x w, w <= m), by Householder QR.
+Eigen::MatrixXd OrthonormalColumns(const Eigen::MatrixXd& x) {
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(x);
+  return qr.householderQ() * Eigen::MatrixXd::Identity(x.rows(), x.cols());
+}
+
+// A fixed pseudo-random value in [-1, 1) per index (splitmix64): the
+// sketch's test matrix, the same on every machine and thread count.
+double TestValue(uint64_t index) {
+  uint64_t z = index + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return double(z >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+}  // namespace
+
+bool SketchedTimeSubspace(const Eigen::MatrixXd& y, Eigen::Index width, TimeSubspace* out) {
+  const Eigen::Index m = y.cols();
+  if (m < kPartialSolveSide || width < 1 || width > m / 2 || y.rows() < width) return false;
+  Eigen::MatrixXd omega(m, width);
+  for (Eigen::Index j = 0; j < width; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) omega(i, j) = TestValue(uint64_t(j) * uint64_t(m) + uint64_t(i));
+  // Orthonormalized between the products so that the leading directions
+  // do not swamp the others in floating point.
+  Eigen::MatrixXd v = OrthonormalColumns(y.transpose() * (y * omega));
+  out->v = OrthonormalColumns(y.transpose() * (y * v));
+  out->v_sum = out->v.transpose() * Eigen::VectorXd::Ones(m);
+  out->z = y * out->v;
   return true;
 }
 

@@ -64,6 +64,18 @@ bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* 
 // as above, for fewer than 128 frames or j over half of them.
 bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubspace* out);
 
+// An approximation of the first `width` time vectors of y's PCA by a
+// randomized range finder with one power iteration (Halko, Martinsson and
+// Tropp 2011, algorithm 4.3): V = orth(Y^T Y orth(Y^T Y Omega)) for a fixed
+// pseudo-random M x width Omega, and z = Y V. Five products of 3N x M by
+// M x width instead of the Gram matrix (3N M^2) and its eigenproblem (M^3):
+// for a part of 126 vertices at 400 frames and width 24, a fifth of the
+// time. ProjectedPca of it counts what the subspace misses as error, so a
+// rate estimated through it is never optimistic. Deterministic. False
+// (nothing written) for fewer than 128 frames, width under 1 or over half
+// of the frames, or fewer rows than width.
+bool SketchedTimeSubspace(const Eigen::MatrixXd& y, Eigen::Index width, TimeSubspace* out);
+
 // PCA of rows Y_p whose projection z = Y_p V is given, with V a subspace's
 // basis and total = ||Y_p||^2. The first J entries of `energy` are the
 // eigenvalues within the subspace; one more entry holds what it misses, so

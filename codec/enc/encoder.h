@@ -41,6 +41,11 @@ struct EncodeOptions {
   // so the choices are those of making every PCA. Off: every PCA is made,
   // for tests that check that the bound changes nothing.
   bool prune_map_trial = true;
+  // motion: the map trial solves each own-map PCA in a sketched time
+  // subspace a few times wider than the part's k (what it misses counted as
+  // error; a part that needs more is built in full). Off: full PCAs, for
+  // tests and for measuring what the sketch costs.
+  bool sketch_map_trial = true;
   // motion: also score the chosen decomposition with Eq. 6 boundary smoothing,
   // encode it when its estimate is close and keep it where its file is
   // smaller. On: never larger, and 2-10 % smaller on four of eleven corpus
