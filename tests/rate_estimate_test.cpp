@@ -73,6 +73,16 @@ TEST(RateEstimate, MatchesAnIndependentEntropyCount) {
   constant.steps = {1.0f};
   constant.values.assign(50, -3);
   EXPECT_DOUBLE_EQ(EstimateBits(constant), 16.0);
+  // Close together, all beyond the counting table (lo > hi there), on
+  // either side.
+  for (int32_t base : {-100000, 100000}) {
+    QuantizedArray far;
+    far.runs = 1;
+    far.run_length = 300;
+    far.steps = {1.0f};
+    for (int32_t i = 0; i < 300; ++i) far.values.push_back(base + i % 7 + (i % 5 == 0 ? 3 * i : 0));
+    EXPECT_DOUBLE_EQ(EstimateBits(far), Reference(far)) << base;
+  }
 }
 
 }  // namespace

@@ -100,11 +100,15 @@ double Entropy(const std::vector<int32_t>& residuals) {
   // only when the values are spread far apart: short arrays of small values,
   // which the rate search estimates by the thousand on small meshes, are
   // counted in the table too (sorting them was a third of a fuzz round trip).
-  int64_t span = 0;
-  if (!residuals.empty()) {
-    const auto [min, max] = std::minmax_element(residuals.begin(), residuals.end());
-    span = int64_t(std::min(*max, kRange)) - int64_t(std::max(*min, -kRange));
+  // The extremes in a loop the compiler vectorizes (std::minmax_element's
+  // branches were a third of this function's time in the rate search).
+  int32_t min = INT32_MAX, max = INT32_MIN;
+  for (int32_t v : residuals) {
+    min = v < min ? v : min;
+    max = v > max ? v : max;
   }
+  int64_t span = 0;
+  if (!residuals.empty()) span = int64_t(std::min(max, kRange)) - int64_t(std::max(min, -kRange));
   if (span > 4 * int64_t(residuals.size()) + 64) {
     std::vector<int32_t> sorted = residuals;
     std::sort(sorted.begin(), sorted.end());
@@ -113,16 +117,17 @@ double Entropy(const std::vector<int32_t>& residuals) {
   }
   thread_local std::vector<uint32_t> table(2 * kRange + 1, 0);
   std::vector<int32_t> below, above;
-  int32_t lo = kRange, hi = -kRange;
+  // The table's occupied span, from the extremes (empty when every value
+  // lies outside it: lo > hi).
+  const int32_t lo = std::max(min, -kRange), hi = std::min(max, kRange);
+  uint32_t* counts = table.data() + kRange;
   for (int32_t v : residuals) {
     if (v < -kRange) {
       below.push_back(v);
     } else if (v > kRange) {
       above.push_back(v);
     } else {
-      ++table[size_t(v + kRange)];
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+      ++counts[v];
     }
   }
   std::sort(below.begin(), below.end());
