@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "codec/enc/enc_allocation.h"
 
@@ -72,6 +73,58 @@ TEST(Allocation, TheStepFoundLeavesRoomForTheMapsError) {
   EXPECT_LE(a.distortion, budget);
   EXPECT_LE(a.delta, 0.004);
   EXPECT_GT(a.delta * 1.35, 0.004);  // the next coarser step tried would not fit
+}
+
+// The steps are tried side by side: the allocation must be the one the
+// search makes one step at a time, for any thread count. Parts with real PCAs (a
+// decaying spectrum and random unit bases), so the greedy adds components.
+TEST(Allocation, TheSameForAnyThreadCount) {
+  constexpr int kParts = 6, kVertices = 40, kFrames = 60, kComponents = 12;
+  std::vector<GramPca> pcas(kParts);
+  std::vector<Eigen::MatrixXd> bases(kParts);
+  std::vector<PartCandidate> parts(kParts);
+  double total = 0;
+  for (int p = 0; p < kParts; ++p) {
+    pcas[p].energy.resize(kComponents);
+    for (int j = 0; j < kComponents; ++j) pcas[p].energy(j) = 100.0 * std::exp(-0.4 * j - 0.1 * p);
+    pcas[p].rank = kComponents;
+    pcas[p].time = Eigen::MatrixXd::NullaryExpr(kFrames, kComponents, [&](Eigen::Index f, Eigen::Index j) {
+      return std::sin(0.1 * double((f + 1) * (j + 1) + p)) / std::sqrt(0.5 * kFrames);
+    });
+    bases[p] = Eigen::MatrixXd::NullaryExpr(3 * kVertices, kComponents, [&](Eigen::Index i, Eigen::Index j) {
+      return std::cos(0.37 * double((i + 2) * (j + 1) + 3 * p)) / std::sqrt(1.5 * kVertices);
+    });
+    parts[p].vertex_count = kVertices;
+    parts[p].pca = &pcas[p];
+    parts[p].bases = &bases[p];
+    parts[p].kmax = kComponents;
+    parts[p].fixed_bits = 500;
+    total += pcas[p].Residual(0);
+  }
+  const Allocation one = AllocateComponents(parts, kFrames, 0.01 * total, 1);
+  ASSERT_TRUE(one.feasible);
+  // The reference: spec/quantization.md's search written out, 14 steps from
+  // the coarsest useful one, each 1.35 times finer, the cheapest feasible.
+  double entries = 0;
+  for (const PartCandidate& p : parts) entries += 3.0 * p.vertex_count + kFrames;
+  double delta = std::sqrt(12 * 0.01 * total / entries);
+  Allocation reference;
+  reference.bits = INFINITY;
+  for (int step = 0; step < 14; ++step, delta /= 1.35) {
+    const Allocation a = AllocateAtStep(parts, kFrames, 0.01 * total, delta);
+    if (a.feasible && a.bits < reference.bits) reference = a;
+  }
+  EXPECT_EQ(one.k, reference.k);
+  EXPECT_EQ(one.delta, reference.delta);
+  int components = 0;
+  for (int k : one.k) components += k;
+  EXPECT_GT(components, kParts);  // the greedy had choices to make
+  for (int threads : {2, 3, 0}) {
+    const Allocation other = AllocateComponents(parts, kFrames, 0.01 * total, threads);
+    EXPECT_EQ(other.k, one.k) << threads;
+    EXPECT_EQ(other.delta, one.delta) << threads;
+    EXPECT_EQ(other.bits, one.bits) << threads;
+  }
 }
 
 }  // namespace

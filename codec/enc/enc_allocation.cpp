@@ -5,6 +5,7 @@
 #include <queue>
 
 #include "codec/enc/enc_int_stream.h"
+#include "codec/enc/enc_parallel.h"
 
 namespace mpca::enc {
 namespace {
@@ -75,18 +76,24 @@ Allocation AllocateAtStep(const std::vector<PartCandidate>& parts, uint32_t fram
   return a;
 }
 
-Allocation AllocateComponents(const std::vector<PartCandidate>& parts, uint32_t frames, double budget) {
+Allocation AllocateComponents(const std::vector<PartCandidate>& parts, uint32_t frames, double budget, int threads) {
   // The largest useful step spends the whole budget on one component's
   // noise per part; smaller steps trade noise for rate.
   double entries = 0;
   for (const auto& p : parts) entries += 3.0 * p.vertex_count + frames;
-  double delta = std::sqrt(12 * budget / entries);
+  constexpr int kSteps = 14;
+  double deltas[kSteps + 1];
+  deltas[0] = std::sqrt(12 * budget / entries);
+  for (int step = 1; step <= kSteps; ++step) deltas[step] = deltas[step - 1] / 1.35;
+  // The steps are independent: side by side, then taken in order (the
+  // same choice for any thread count).
+  std::vector<Allocation> at(kSteps);
+  ParallelFor(kSteps, threads, [&](size_t step) { at[step] = AllocateAtStep(parts, frames, budget, deltas[step]); });
   Allocation best;
   best.bits = INFINITY;
-  for (int step = 0; step < 14; ++step, delta /= 1.35) {
-    Allocation a = AllocateAtStep(parts, frames, budget, delta);
+  for (const Allocation& a : at)
     if (a.feasible && a.bits < best.bits) best = a;
-  }
+  const double delta = deltas[kSteps];
   if (!best.feasible) {
     // Not reachable by estimate: keep every component at the finest step.
     best = AllocateAtStep(parts, frames, 0, delta);

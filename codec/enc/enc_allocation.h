@@ -39,7 +39,9 @@ struct Allocation {
 // Best allocation over a range of steps; `budget` is the frame-space squared
 // error the bases and coefficients may spend; each part's aligned-space
 // error counts times its amplification.
-Allocation AllocateComponents(const std::vector<PartCandidate>& parts, uint32_t frames, double budget);
+// The steps are tried on up to `threads` threads (0: every core); the
+// result does not depend on the count.
+Allocation AllocateComponents(const std::vector<PartCandidate>& parts, uint32_t frames, double budget, int threads = 1);
 
 // Greedy allocation at one step.
 Allocation AllocateAtStep(const std::vector<PartCandidate>& parts, uint32_t frames, double budget, double delta);

@@ -264,7 +264,7 @@ Layout BuildLayout(const Animation& a, const MeshGraph& graph, Segmentation seg,
     // which rebuilds them: a scored layout keeps only its PCAs and bases.
     l.parts[p].y = Eigen::MatrixXd();
   });
-  l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare));
+  l.alloc = AllocateComponents(l.candidates, a.frame_count, kAim * budget * (1 - kAlignShare - kMeanShare), o.threads);
   l.bits = LayoutBits(l, frames.prepared->alignment, a.vertex_count);
   l.bits_unmapped = l.bits;
   return l;
@@ -451,7 +451,7 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
     if (switched_now == 0) break;
   }
   if (switched) {
-    alloc = AllocateComponents(candidates, m, kAim * budget * (1 - kAlignShare - kMeanShare));
+    alloc = AllocateComponents(candidates, m, kAim * budget * (1 - kAlignShare - kMeanShare), o.threads);
     layout->bits = LayoutBits(*layout, global_frames->alignment, a.vertex_count);
   }
   if (o.progress)
@@ -761,7 +761,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   };
   requantize(start ? start->noise_step : alloc.delta);
   pca_budget = start ? start->pca_budget : kAim * budget - (aligned ? double(m) * noise_step * noise_step : 0);
-  alloc = AllocateComponents(candidates, m, pca_budget);
+  alloc = AllocateComponents(candidates, m, pca_budget, o.threads);
 
   bool any_global = false;
   for (const PartData& d : parts) any_global |= !d.own_alignment;
@@ -867,7 +867,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     // allocation budget, so the error scales with it: rescale and re-allocate.
     const double ratio = o.target_error / std::max(last.error.kg_percent, 1e-12);
     pca_budget *= std::clamp(kAim * ratio * ratio, 0.25, 4.0);
-    alloc = AllocateComponents(candidates, m, pca_budget);
+    alloc = AllocateComponents(candidates, m, pca_budget, o.threads);
     // Maps and means follow the bases' step when it has moved far (they
     // carry all the error of rigid parts); each rebuild redoes the PCAs.
     if (requantized < kMaxRequantizations && std::abs(alloc.delta / noise_step - 1) > 0.3) {
@@ -876,7 +876,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
       // are: the allocation prices them as fixed from then on.
       if (requantized == kMaxRequantizations)
         for (PartCandidate& c : candidates) c.fixed_step = 0;
-      alloc = AllocateComponents(candidates, m, pca_budget);
+      alloc = AllocateComponents(candidates, m, pca_budget, o.threads);
     }
     delta = alloc.delta;
   }
