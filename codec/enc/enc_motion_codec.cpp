@@ -125,6 +125,33 @@ GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, c
   return g;
 }
 
+// Unaligned global frames without the frames themselves: their mean, and
+// their subspace's basis without its projection. WithFramesAgain makes
+// them again, the same values (Prepare and the projection are functions of
+// the input).
+GlobalFrames WithoutFrames(const GlobalFrames& f) {
+  GlobalFrames kept;
+  auto prepared = std::make_shared<Prepared>();
+  prepared->alignment = f.prepared->alignment;
+  prepared->mean = f.prepared->mean;
+  prepared->amplification = f.prepared->amplification;
+  kept.prepared = std::move(prepared);
+  if (f.subspace) kept.subspace = BasisOnly(*f.subspace);
+  return kept;
+}
+
+GlobalFrames WithFramesAgain(const Animation& a, double budget, const EncodeOptions& o, const GlobalFrames& kept) {
+  GlobalFrames f;
+  auto prepared = std::make_shared<Prepared>(Prepare(a, false, budget, /*remove_mean=*/false, 0, false, o.threads));
+  if (kept.subspace) {
+    auto subspace = std::make_shared<TimeSubspace>(*kept.subspace);
+    subspace->z = prepared->y * subspace->v;  // as DominantTimeSubspace projects
+    f.subspace = std::move(subspace);
+  }
+  f.prepared = std::move(prepared);
+  return f;
+}
+
 // The part's frames aligned by its own maps, less its quantized mean, into
 // `d` (whose membership is set). Returns the estimated bits of those maps
 // and that mean: what the part costs whatever its k.
@@ -539,15 +566,33 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   ReturnFreedMemory();  // the analyses' part-sized leftovers, before the global frames
   std::vector<Layout> first(globals.size());
   std::vector<GlobalFrames> frames(globals.size());
-  ParallelFor(globals.size(), o.threads, [&](size_t i) {
+  auto score = [&](size_t i) {
     try {
       frames[i] = MakeGlobalFrames(a, globals[i], budget, o);
       first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], frames[i], o, budget);
     } catch (const Error&) {
       if (!globals[i] || globals.size() == 1) throw;  // affine maps singular once quantized: not a candidate
     }
-  });
+  };
+  // Large frames: one alignment after the other, the unaligned frames let
+  // go (maps, mean and subspace basis kept) while the affine ones are made,
+  // and made again if they win (the same values): the two copies side by
+  // side were the motion side's peak, 425 MB each on the large-character
+  // stand-in's windows.
+  const bool one_at_a_time = globals.size() == 2 && !SmallFrames(a.vertex_count, m);
+  if (one_at_a_time) {
+    score(0);
+    first[0].frames = frames[0] = WithoutFrames(frames[0]);
+    score(1);
+  } else {
+    ParallelFor(globals.size(), o.threads, score);
+  }
   const size_t g = globals.size() == 2 && !(first[1].bits >= first[0].bits) ? 1 : 0;
+  if (one_at_a_time && g == 0) {
+    first[1] = Layout();
+    frames[1] = GlobalFrames();
+    first[0].frames = frames[0] = WithFramesAgain(a, budget, o, frames[0]);
+  }
   const bool aligned = globals[g];
   std::vector<Layout> layouts(distinct.size());
   layouts[0] = std::move(first[g]);
@@ -921,7 +966,12 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // Where the decomposition does not pay, the single-pass file is kept; the
   // two encoders are independent and run side by side.
   EncodeResult results[2];
-  if (o.threads == 1) {
+  // Large frames (3NM over 2^24; 425 MB a copy on the large-character
+  // stand-in's windows): one side after the other, each with every core.
+  // Side by side, each side's peak (a copy of the frames and a decoded
+  // check) met the other's at random: 1.40 to 1.57 GB on the stand-in
+  // against issue 12's 1.5 GB.
+  if (o.threads == 1 || !SmallFrames(a.vertex_count, a.frame_count)) {
     results[0] = EncodeMotion(a, o);
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
     results[1] = EncodePca(a, o);
