@@ -97,34 +97,47 @@ TEST(Allocation, TheSameForAnyThreadCount) {
     parts[p].vertex_count = kVertices;
     parts[p].pca = &pcas[p];
     parts[p].bases = &bases[p];
-    parts[p].kmax = kComponents;
+    parts[p].kmax = kComponents - 2;  // the last two components stay: a budget below them is infeasible
     parts[p].fixed_bits = 500;
     total += pcas[p].Residual(0);
   }
-  const Allocation one = AllocateComponents(parts, kFrames, 0.01 * total, 1);
-  ASSERT_TRUE(one.feasible);
   // The reference: spec/quantization.md's search written out, 14 steps from
-  // the coarsest useful one, each 1.35 times finer, the cheapest feasible.
-  double entries = 0;
-  for (const PartCandidate& p : parts) entries += 3.0 * p.vertex_count + kFrames;
-  double delta = std::sqrt(12 * 0.01 * total / entries);
-  Allocation reference;
-  reference.bits = INFINITY;
-  for (int step = 0; step < 14; ++step, delta /= 1.35) {
-    const Allocation a = AllocateAtStep(parts, kFrames, 0.01 * total, delta);
-    if (a.feasible && a.bits < reference.bits) reference = a;
+  // the coarsest useful one, each 1.35 times finer, the cheapest feasible;
+  // none feasible: every component at the finest step tried.
+  auto reference = [&](double budget) {
+    double entries = 0;
+    for (const PartCandidate& p : parts) entries += 3.0 * p.vertex_count + kFrames;
+    double delta = std::sqrt(12 * budget / entries);
+    Allocation best;
+    best.bits = INFINITY;
+    for (int step = 0; step < 14; ++step, delta /= 1.35) {
+      const Allocation a = AllocateAtStep(parts, kFrames, budget, delta);
+      if (a.feasible && a.bits < best.bits) best = a;
+    }
+    return best.feasible ? best : AllocateAtStep(parts, kFrames, 0, delta);
+  };
+  // Budgets whose cheapest step lies inside the range, at its coarse end
+  // (the whole motion may go: no component), and nowhere (the fallback).
+  int inside = 0;
+  for (double share : {0.05, 0.02, 2.0, 1e-9}) {
+    const double budget = share * total;
+    const Allocation expected = reference(budget);
+    const Allocation one = AllocateComponents(parts, kFrames, budget, 1);
+    EXPECT_EQ(one.k, expected.k) << share;
+    EXPECT_EQ(one.delta, expected.delta) << share;
+    EXPECT_EQ(one.bits, expected.bits) << share;
+    EXPECT_EQ(one.feasible, share > 1e-6) << share;  // 1e-9: under what kmax leaves
+    int components = 0;
+    for (int k : one.k) components += k;
+    inside += components > kParts;  // the greedy had choices to make
+    for (int threads : {2, 3, 0}) {
+      const Allocation other = AllocateComponents(parts, kFrames, budget, threads);
+      EXPECT_EQ(other.k, one.k) << share << ", " << threads;
+      EXPECT_EQ(other.delta, one.delta) << share << ", " << threads;
+      EXPECT_EQ(other.bits, one.bits) << share << ", " << threads;
+    }
   }
-  EXPECT_EQ(one.k, reference.k);
-  EXPECT_EQ(one.delta, reference.delta);
-  int components = 0;
-  for (int k : one.k) components += k;
-  EXPECT_GT(components, kParts);  // the greedy had choices to make
-  for (int threads : {2, 3, 0}) {
-    const Allocation other = AllocateComponents(parts, kFrames, 0.01 * total, threads);
-    EXPECT_EQ(other.k, one.k) << threads;
-    EXPECT_EQ(other.delta, one.delta) << threads;
-    EXPECT_EQ(other.bits, one.bits) << threads;
-  }
+  EXPECT_GE(inside, 2);
 }
 
 }  // namespace

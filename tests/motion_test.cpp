@@ -453,8 +453,38 @@ TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
                 sketched.pcas, sketched.sketched, sketched.result.bytes.size(), full.pcas, full.result.bytes.size());
     EXPECT_GT(full.pcas, 0) << target;
     EXPECT_EQ(full.sketched, 0) << target;
-    EXPECT_GE(2 * sketched.sketched, sketched.pcas) << target;  // most of them
+    // Every part of this clip needs few components: every PCA sketched, as
+    // many as in full (a sketch thrown away for a full PCA would add one).
+    EXPECT_EQ(sketched.sketched, sketched.pcas) << target;
+    EXPECT_EQ(sketched.pcas, full.pcas) << target;
     EXPECT_LE(double(sketched.result.bytes.size()), 1.01 * double(full.result.bytes.size())) << target;
+  }
+}
+
+// Large frames are encoded holding one copy at a time (the sides one after
+// the other, the global alignments scored one after the other, unaligned
+// frames made again when they win): the same bytes as side by side. Run
+// here on small clips by lowering the threshold: rigid pieces over 140
+// frames, whose unaligned frames win and are made again with their time
+// subspace (without part maps too, so that the parts are cut from those
+// frames), and a biped.
+TEST(MotionCodec, OneCopyAtATimeMakesTheSameFile) {
+  const Animation rigid = corpus::GenerateFamily(corpus::Family::kRigidPieces, {24, 140, 30});
+  const Animation biped = corpus::GenerateFamily(corpus::Family::kBiped, {16, 60, 30});
+  const struct {
+    const Animation& a;
+    bool part_maps;
+  } inputs[] = {{rigid, true}, {rigid, false}, {biped, true}};
+  for (const auto& [a, part_maps] : inputs) {
+    EncodeOptions o;
+    o.target_error = 0.1;
+    o.threads = 2;
+    o.part_alignment = part_maps;
+    const EncodeResult side_by_side = Encode(a, o);
+    o.one_copy_above = 0;
+    const EncodeResult one_at_a_time = Encode(a, o);
+    ASSERT_TRUE(side_by_side.target_met) << a.source;
+    EXPECT_EQ(one_at_a_time.bytes, side_by_side.bytes) << a.source << (part_maps ? "" : ", no part maps");
   }
 }
 

@@ -53,10 +53,12 @@ struct PartData {
   bool similarity = false;   // own maps are similarities (7 parameters)
   QuantizedArray alignment;  // the part's own maps
   double amplification = 1;  // of its maps: aligned-space error -> frame-space error
-  // With own maps: the time vectors of the part's last full PCA (basis
-  // only). A requantization moves the maps by a fraction of a step, so the
-  // rebuilt frames' PCA is solved in this subspace (J x J) instead of over
-  // all frames again; what it misses is counted as error (ProjectedPca).
+  // With own maps: the time vectors of the part's first PCA (basis only;
+  // a sketched one's when the map trial sketched it, so then at most the
+  // sketch's width). A requantization moves the maps by a fraction of a
+  // step, so the rebuilt frames' PCA is solved in this subspace (J x J)
+  // instead of over all frames again; what it misses is counted as error
+  // (ProjectedPca).
   std::shared_ptr<const TimeSubspace> own_subspace;
   bool sketched = false;  // its PCA was solved in a sketched time subspace (BuildPart)
 };
@@ -579,7 +581,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // and made again if they win (the same values): the two copies side by
   // side were the motion side's peak, 425 MB each on the large-character
   // stand-in's windows.
-  const bool one_at_a_time = globals.size() == 2 && !SmallFrames(a.vertex_count, m);
+  const bool one_at_a_time = globals.size() == 2 && 3 * uint64_t(a.vertex_count) * m > o.one_copy_above;
   if (one_at_a_time) {
     score(0);
     first[0].frames = frames[0] = WithoutFrames(frames[0]);
@@ -966,21 +968,22 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // Where the decomposition does not pay, the single-pass file is kept; the
   // two encoders are independent and run side by side.
   EncodeResult results[2];
-  // Large frames (3NM over 2^24; 425 MB a copy on the large-character
-  // stand-in's windows): one side after the other, each with every core.
+  // Large frames (3NM over one_copy_above, 2^24 by default; 425 MB a copy
+  // on the large-character stand-in's windows): one side after the other,
+  // each with every core.
   // Side by side, each side's peak (a copy of the frames and a decoded
   // check) met the other's at random: 1.40 to 1.57 GB on the stand-in
   // against issue 12's 1.5 GB.
-  if (o.threads == 1 || !SmallFrames(a.vertex_count, a.frame_count)) {
+  if (o.threads == 1 || 3 * uint64_t(a.vertex_count) * a.frame_count > o.one_copy_above) {
     results[0] = EncodeMotion(a, o);
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
     results[1] = EncodePca(a, o);
   } else {
     // Both sides keep the thread count: single pass finishes first and the
     // motion side then needs every core (while both are busy, each side's
-    // loops may nest a per-frame loop inside a per-candidate one, so up to
-    // about four times `threads` run for a while). Progress messages are
-    // serialized.
+    // loops may nest a per-frame or per-step loop inside a per-candidate
+    // one, so several times `threads` run for a while). Progress messages
+    // are serialized.
     EncodeOptions side = o;
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     side.threads = threads;

@@ -45,7 +45,7 @@ Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, 
 // measured per part and counted as error no component removes, so rates
 // estimated through it are never optimistic.
 struct TimeSubspace {
-  Eigen::MatrixXd v;      // M x J, orthonormal; the constant direction included
+  Eigen::MatrixXd v;      // M x J, orthonormal; the constant direction included (not in a sketch)
   Eigen::VectorXd v_sum;  // V^T 1: where a constant row (a part's mean) projects
   // Y V for the data rows it was last projected from, 3N x J; empty in
   // the basis-only copy the encoder keeps between requantizations (only
@@ -71,7 +71,9 @@ bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubs
 // M x width instead of the Gram matrix (3N M^2) and its eigenproblem (M^3):
 // for a part of 126 vertices at 400 frames and width 24, a fifth of the
 // time. ProjectedPca of it counts what the subspace misses as error, so a
-// rate estimated through it is never optimistic. Deterministic. False
+// rate estimated through it is never optimistic. Unlike the clip's
+// subspace, it has no constant direction added (the encoder adds one where
+// it keeps the part's time vectors, SubspaceOfTimeVectors). Deterministic. False
 // (nothing written) for fewer than 128 frames, width under 1 or over half
 // of the frames, or fewer rows than width.
 bool SketchedTimeSubspace(const Eigen::MatrixXd& y, Eigen::Index width, TimeSubspace* out);

@@ -248,16 +248,9 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
       ": PCA of " + std::to_string(3 * size_t(n)) + " x " + std::to_string(m));
   std::vector<SinglePassPlan> planned(alignments.size());
   std::vector<std::exception_ptr> failed(alignments.size());
-  // Large frames (3NM over 2^24; 425 MB a copy on the large-character
-  // stand-in's windows) are planned one after the other, each plan's frames
-  // let go once its estimate is made and made again for its refinement
-  // (the same values): two plans side by side held two copies, the peak of
-  // a default encode, where the motion side runs beside this one.
-  const bool one_at_a_time = !enc::SmallFrames(n, m) && alignments.size() > 1;
-  enc::ParallelFor(alignments.size(), one_at_a_time ? 1 : o.threads, [&](size_t i) {
+  enc::ParallelFor(alignments.size(), o.threads, [&](size_t i) {
     try {
       planned[i] = Plan(a, o, alignments[i], budget);
-      if (one_at_a_time) planned[i].prepared.y = Eigen::MatrixXd();
     } catch (const Error&) {
       failed[i] = std::current_exception();
     }
@@ -287,7 +280,6 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   for (size_t i = 0; i < plans.size(); ++i) {
     if (replan[i] && best.result.target_met) break;
     if (replan[i]) plans[i] = Plan(a, o, plans[i].aligned, budget);
-    else if (one_at_a_time) plans[i].prepared = Prepare(a, plans[i].aligned, budget, true, 0, false, o.threads);
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }

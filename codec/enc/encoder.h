@@ -46,6 +46,11 @@ struct EncodeOptions {
   // error; a part that needs more is built in full). Off: full PCAs, for
   // tests and for measuring what the sketch costs.
   bool sketch_map_trial = true;
+  // Frames of more coordinates (3NM) than this are encoded holding one
+  // copy at a time: the motion and single-pass sides one after the other,
+  // the motion side's two global alignments one after the other. The same
+  // bytes either way; tests lower it to run that path on small inputs.
+  uint64_t one_copy_above = uint64_t(1) << 24;
   // motion: also score the chosen decomposition with Eq. 6 boundary smoothing,
   // encode it when its estimate is close and keep it where its file is
   // smaller. On: never larger, and 2-10 % smaller on four of eleven corpus
