@@ -355,7 +355,7 @@ struct OwnBuild {
 
 // The map trial's PCAs are solved in a sketched time subspace
 // (SketchedTimeSubspace) a few times wider than the part's k under the
-// global maps: at 400 frames a fifth of a full PCA's time, and what the
+// global maps: at 400 frames a twentieth of a full PCA's time, and what the
 // sketch misses is counted as error. A part whose allocation through the
 // sketch takes more than half of it is built in full. One that misses its
 // share of the error with less is not: its next components are below the

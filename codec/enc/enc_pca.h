@@ -69,8 +69,8 @@ bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubs
 // Tropp 2011, algorithm 4.3): V = orth(Y^T Y orth(Y^T Y Omega)) for a fixed
 // pseudo-random M x width Omega, and z = Y V. Five products of 3N x M by
 // M x width instead of the Gram matrix (3N M^2) and its eigenproblem (M^3):
-// for a part of 126 vertices at 400 frames and width 24, a fifth of the
-// time. ProjectedPca of it counts what the subspace misses as error, so a
+// for a part of 126 vertices at 400 frames and width 24, 2.5 ms against
+// 61 ms with its bases (a microbenchmark on a busy machine). ProjectedPca of it counts what the subspace misses as error, so a
 // rate estimated through it is never optimistic. Unlike the clip's
 // subspace, it has no constant direction added (the encoder adds one where
 // it keeps the part's time vectors, SubspaceOfTimeVectors). Deterministic. False
