@@ -83,6 +83,7 @@ TEST(Codec, LandingRuleGivesOneMoreRoundOnce) {
   ASSERT_FALSE(large);
   EXPECT_TRUE(enc::SmallFrames(1, uint32_t(enc::kSmallFramesCoordinates / 3)));
   EXPECT_FALSE(enc::SmallFrames(1, uint32_t(enc::kSmallFramesCoordinates / 3) + 1));
+  EXPECT_EQ(EncodeOptions().one_copy_above, enc::kSmallFramesCoordinates);  // one bound for large frames
   {
     enc::LandingRule rule(small);
     EXPECT_FALSE(rule.Stop(result(false, 1.2), 1.0, true));  // missed

@@ -581,7 +581,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // and made again if they win (the same values): the two copies side by
   // side were the motion side's peak, 425 MB each on the large-character
   // stand-in's windows.
-  const bool one_at_a_time = globals.size() == 2 && 3 * uint64_t(a.vertex_count) * m > o.one_copy_above;
+  const bool one_at_a_time = globals.size() == 2 && OneCopyAtATime(a, o);
   if (one_at_a_time) {
     score(0);
     first[0].frames = frames[0] = WithoutFrames(frames[0]);
@@ -968,13 +968,12 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // Where the decomposition does not pay, the single-pass file is kept; the
   // two encoders are independent and run side by side.
   EncodeResult results[2];
-  // Large frames (3NM over one_copy_above, 2^24 by default; 425 MB a copy
-  // on the large-character stand-in's windows): one side after the other,
-  // each with every core.
+  // Large frames (OneCopyAtATime; 425 MB a copy on the large-character
+  // stand-in's windows): one side after the other, each with every core.
   // Side by side, each side's peak (a copy of the frames and a decoded
   // check) met the other's at random: 1.40 to 1.57 GB on the stand-in
   // against issue 12's 1.5 GB.
-  if (o.threads == 1 || 3 * uint64_t(a.vertex_count) * a.frame_count > o.one_copy_above) {
+  if (o.threads == 1 || OneCopyAtATime(a, o)) {
     results[0] = EncodeMotion(a, o);
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
     results[1] = EncodePca(a, o);

@@ -70,12 +70,13 @@ bool SubspaceOfTimeVectors(const Eigen::MatrixXd& time, Eigen::Index j, TimeSubs
 // pseudo-random M x width Omega, and z = Y V. Five products of 3N x M by
 // M x width instead of the Gram matrix (3N M^2) and its eigenproblem (M^3):
 // for a part of 126 vertices at 400 frames and width 24, 2.5 ms against
-// 61 ms with its bases (a microbenchmark on a busy machine). ProjectedPca of it counts what the subspace misses as error, so a
-// rate estimated through it is never optimistic. Unlike the clip's
-// subspace, it has no constant direction added (the encoder adds one where
-// it keeps the part's time vectors, SubspaceOfTimeVectors). Deterministic. False
-// (nothing written) for fewer than 128 frames, width under 1 or over half
-// of the frames, or fewer rows than width.
+// 61 ms with its bases (a microbenchmark on a busy machine). ProjectedPca
+// of it counts what the subspace misses as error, so a rate estimated
+// through it is never optimistic. Unlike the clip's subspace, it has no
+// constant direction added (the encoder adds one where it keeps the part's
+// time vectors, SubspaceOfTimeVectors). Deterministic. False (nothing
+// written) for fewer than 128 frames, width under 1 or over half of the
+// frames, or fewer rows than width.
 bool SketchedTimeSubspace(const Eigen::MatrixXd& y, Eigen::Index width, TimeSubspace* out);
 
 // PCA of rows Y_p whose projection z = Y_p V is given, with V a subspace's

@@ -46,6 +46,11 @@ inline constexpr uint64_t kSmallFramesCoordinates = uint64_t(1) << 24;
 inline bool SmallFrames(uint32_t vertex_count, uint32_t frame_count) {
   return 3 * uint64_t(vertex_count) * frame_count <= kSmallFramesCoordinates;
 }
+// Whether an encode holds one copy of these frames at a time
+// (EncodeOptions::one_copy_above, whose default is the same bound).
+inline bool OneCopyAtATime(const Animation& a, const EncodeOptions& o) {
+  return 3 * uint64_t(a.vertex_count) * a.frame_count > o.one_copy_above;
+}
 
 // When a refinement loop (one per single-pass plan, per layout of parts,
 // per window) may stop. A file that meets the target at kLandLow of it or

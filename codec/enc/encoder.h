@@ -46,7 +46,8 @@ struct EncodeOptions {
   // error; a part that needs more is built in full). Off: full PCAs, for
   // tests and for measuring what the sketch costs.
   bool sketch_map_trial = true;
-  // Frames of more coordinates (3NM) than this are encoded holding one
+  // Frames of more coordinates (3NM) than this (by default enc_target.h's
+  // kSmallFramesCoordinates; codec_test checks they agree) are encoded holding one
   // copy at a time: the motion and single-pass sides one after the other,
   // the motion side's two global alignments one after the other. The same
   // bytes either way; tests lower it to run that path on small inputs.
