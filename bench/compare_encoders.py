@@ -5,14 +5,17 @@ the generated families, at 0.5 % and 0.1 % KG.
 
 The families are generated at 200 frames (resolution 48, the creature at
 its defaults), so that the paths that start at 128 frames (the clip's time
-subspace, the map trial's sketch) run. Every file must meet its target;
-one that misses is reported as such. Encodes alternate between the two
-binaries, so that a drift of the machine's speed affects both alike; the
-time ratio is still only a hint on a shared VM (bench/results.md: compare
-times within one benchmark run).
+subspace, the map trial's sketch) run. Every file must meet its target: a
+miss or an error is reported (with mpca-enc's message on stderr), kept out
+of the means, and makes the exit status 1. The two binaries take turns
+going first, row by row, so that a drift of the machine's speed affects
+both alike; the time ratio is still only a hint on a shared VM
+(bench/results.md: compare times within one benchmark run).
 
-    python3 bench/compare_encoders.py OLD/mpca-enc NEW/mpca-enc [-- extra mpca-enc flags]
-    python3 bench/compare_encoders.py build/mpca-enc build/mpca-enc -- --no-rans   # flags on NEW only
+    python3 bench/compare_encoders.py OLD/mpca-enc NEW/mpca-enc [--both FLAGS...] [--new FLAGS...]
+
+    --both FLAGS...  mpca-enc flags for both binaries (e.g. --threads 1)
+    --new FLAGS...   flags for NEW only (e.g. --no-rans, to measure a tool)
 
 Prints one row per input and target (bytes, ratio new / old, seconds) and
 the geometric means. Needs mpca-gen beside NEW. Only the Python standard
@@ -46,58 +49,78 @@ def encode(enc, path, target, extra, out):
     return result
 
 
-def main():
-    args = sys.argv[1:]
-    extra = []
-    if "--" in args:
-        extra = args[args.index("--") + 1:]
-        args = args[:args.index("--")]
-    if len(args) != 2:
+def ok(r):
+    return "error" not in r and r["target_met"]
+
+
+def cell(r):
+    if "error" not in r:
+        return "%d" % r["bytes"] + ("" if r["target_met"] else " (miss)")
+    return "miss" if "target" in r["error"] else "error"
+
+
+def parse(args):
+    """OLD NEW [--both FLAGS...] [--new FLAGS...] -> (old, new, both, new_only)"""
+    binaries, flags, current = [], {"--both": [], "--new": []}, None
+    for arg in args:
+        if arg in flags:
+            current = arg
+        elif current:
+            flags[current].append(arg)
+        else:
+            binaries.append(arg)
+    if len(binaries) != 2:
         raise SystemExit(__doc__)
-    old, new = args
+    return binaries[0], binaries[1], flags["--both"], flags["--new"]
+
+
+def main():
+    old, new, both, new_only = parse(sys.argv[1:])
     gen = os.path.join(os.path.dirname(new), "mpca-gen")
-    work = tempfile.mkdtemp(prefix="mpca-compare-")
-    inputs = []
-    if os.path.isdir(CORPUS):
-        inputs += [(e, os.path.join(CORPUS, e, e + ".pc2")) for e in ENTRIES]
-    else:
-        print("../shared/corpus is absent: generated families only", file=sys.stderr)
-    for f in FAMILIES:
-        path = os.path.join(work, f + ".pc2")
-        cmd = [gen, "--kind", f, "--frames", "200", "-o", path, "-f"]
-        if f != "creature":
-            cmd += ["--resolution", "48"]
-        subprocess.run(cmd, check=True)
-        inputs.append(("gen:" + f, path))
-    out = os.path.join(work, "out.mpca")
-    print("| input | target | old bytes | new bytes | new / old | old s | new s |")
-    print("|---|---|---:|---:|---:|---:|---:|")
-    size_logs, time_logs, misses = [], [], 0
-    for name, path in inputs:
-        for t in TARGETS:
-            a = encode(old, path, t, [], out)
-            b = encode(new, path, t, extra, out)
-            cells = []
-            for r in (a, b):
-                if "error" in r:
-                    cells.append("error")
-                    misses += 1
-                elif not r["target_met"]:
-                    cells.append("%d (miss)" % r["bytes"])
-                    misses += 1
+    with tempfile.TemporaryDirectory(prefix="mpca-compare-") as work:
+        inputs = []
+        if os.path.isdir(CORPUS):
+            inputs += [(e, os.path.join(CORPUS, e, e + ".pc2")) for e in ENTRIES]
+        else:
+            print("../shared/corpus is absent: generated families only", file=sys.stderr)
+        for f in FAMILIES:
+            path = os.path.join(work, f + ".pc2")
+            cmd = [gen, "--kind", f, "--frames", "200", "-o", path, "-f"]
+            if f != "creature":
+                cmd += ["--resolution", "48"]
+            subprocess.run(cmd, check=True)
+            inputs.append(("gen:" + f, path))
+        out = os.path.join(work, "out.mpca")
+        print("| input | target | old bytes | new bytes | new / old | old s | new s |")
+        print("|---|---|---:|---:|---:|---:|---:|")
+        size_logs, time_logs, failed, row = [], [], 0, 0
+        for name, path in inputs:
+            for t in TARGETS:
+                runs = [(old, both), (new, both + new_only)]
+                order = [0, 1] if row % 2 == 0 else [1, 0]  # who goes first alternates
+                row += 1
+                res = [None, None]
+                for i in order:
+                    res[i] = encode(runs[i][0], path, t, runs[i][1], out)
+                a, b = res
+                for label, r in (("old", a), ("new", b)):
+                    if "error" in r:
+                        print("%s %s %%, %s: %s" % (name, t, label, r["error"]), file=sys.stderr)
+                ratio = "—"
+                if ok(a) and ok(b):
+                    ratio = "%.4f" % (b["bytes"] / a["bytes"])
+                    size_logs.append(math.log(b["bytes"] / a["bytes"]))
+                    time_logs.append(math.log(b["seconds"] / a["seconds"]))
                 else:
-                    cells.append("%d" % r["bytes"])
-            ratio = "—"
-            if "bytes" in a and "bytes" in b:
-                ratio = "%.4f" % (b["bytes"] / a["bytes"])
-                size_logs.append(math.log(b["bytes"] / a["bytes"]))
-                time_logs.append(math.log(b["seconds"] / a["seconds"]))
-            print("| %s | %s %% | %s | %s | %s | %.2f | %.2f |" % (name, t, cells[0], cells[1], ratio, a["seconds"],
-                                                                   b["seconds"]), flush=True)
-    if size_logs:
-        print("\ngeometric mean, new / old: bytes %.4f, seconds %.3f (%d files; %d errors or misses)" % (
-            math.exp(sum(size_logs) / len(size_logs)), math.exp(sum(time_logs) / len(time_logs)), len(size_logs),
-            misses))
+                    failed += 1
+                print("| %s | %s %% | %s | %s | %s | %.2f | %.2f |" % (name, t, cell(a), cell(b), ratio,
+                                                                       a["seconds"], b["seconds"]), flush=True)
+    means = "no file met its target in both" if not size_logs else "bytes %.4f, seconds %.3f" % (
+        math.exp(sum(size_logs) / len(size_logs)), math.exp(sum(time_logs) / len(time_logs)))
+    print("\ngeometric mean, new / old, over the %d rows where both met the target: %s; %d rows with a miss or "
+          "an error" % (len(size_logs), means, failed))
+    if failed:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

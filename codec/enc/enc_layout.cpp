@@ -1,13 +1,13 @@
 #include "codec/enc/enc_layout.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_parallel.h"
 
 namespace mpca::enc {
 
-// KG error over each part's own vertices, for the part table report.
 std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, const std::vector<PartData>& parts,
                                     const std::vector<int>& k) {
   std::vector<PartReport> out(parts.size());
@@ -34,8 +34,6 @@ std::vector<PartReport> ReportParts(const Animation& a, const Animation& d, cons
   return out;
 }
 
-// A copy of the subspace's basis without the projection z (3N x J), for
-// holding between requantizations; EncodeLayout's requantize projects again.
 std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s) {
   auto basis = std::make_shared<TimeSubspace>();
   basis->v = s.v;
@@ -54,10 +52,6 @@ GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, c
   return g;
 }
 
-// Unaligned global frames without the frames themselves: their mean, and
-// their subspace's basis without its projection. WithFramesAgain makes
-// them again, the same values (Prepare and the projection are functions of
-// the input).
 GlobalFrames WithoutFrames(const GlobalFrames& f) {
   GlobalFrames kept;
   auto prepared = std::make_shared<Prepared>();
@@ -81,9 +75,6 @@ GlobalFrames WithFramesAgain(const Animation& a, double budget, const EncodeOpti
   return f;
 }
 
-// The part's frames aligned by its own maps, less its quantized mean, into
-// `d` (whose membership is set). Returns the estimated bits of those maps
-// and that mean: what the part costs whatever its k.
 double PrepareOwnFrames(const Animation& a, bool similarity, double budget, double noise_step, PartData* d) {
   const double share = budget * double(d->membership.vertices.size()) / a.vertex_count;
   d->own_alignment = true;
@@ -97,10 +88,6 @@ double PrepareOwnFrames(const Animation& a, bool similarity, double budget, doub
   return EstimateBits(d->mean) + EstimateBits(d->alignment);
 }
 
-// `frames_ready`: PrepareOwnFrames has filled d with these settings.
-// `sketch_width` > 0: a part with its own maps and no subspace yet solves
-// its PCA in a sketched time subspace of that width where it can
-// (SketchedTimeSubspace), instead of the full PCA.
 PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSubspace* subspace, bool own_alignment,
                         bool similarity, double budget, double noise_step, bool keep_subspace, PartData* d,
                         bool frames_ready, Eigen::Index sketch_width) {
@@ -173,9 +160,6 @@ PartCandidate BuildPart(const Animation& a, const Prepared& global, const TimeSu
   return c;
 }
 
-// Bits of the part table, estimated: an id and a weight per membership,
-// the ids of each part ascending (about two bits once delta-coded), a
-// shared vertex's id and weight about sixteen.
 double PartTableBits(const std::vector<PartData>& parts, uint32_t n) {
   double memberships = 0;
   for (const PartData& d : parts) memberships += double(d.membership.vertices.size());

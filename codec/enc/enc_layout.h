@@ -106,7 +106,9 @@ struct Layout {
   double bits_unmapped = INFINITY;  // `bits` before the per-part map trial (TryOwnMaps)
 };
 
-// Bits of the part table, estimated (see the definition).
+// Bits of the part table, estimated: an id and a weight per membership,
+// the ids of each part ascending (about two bits once delta-coded), a
+// shared vertex's id and weight about sixteen.
 double PartTableBits(const std::vector<PartData>& parts, uint32_t n);
 double LayoutBits(const Layout& l, const QuantizedArray& global_maps, uint32_t vertex_count);
 // The layout of `seg` under `frames`: every part's PCA and the allocation.

@@ -6,7 +6,6 @@
 #include <string>
 
 #include "codec/enc/enc_allocation.h"
-#include "codec/enc/enc_map_trial.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_self_check.h"
 #include "codec/enc/enc_stream.h"
@@ -17,7 +16,9 @@ namespace mpca::enc {
 namespace {
 
 constexpr int kMaxAttempts = 8;
-constexpr int kConvergenceAttempts = 12;  // finer-only rounds after kMaxAttempts
+// Finer-only rounds after kMaxAttempts (the single-pass encoder, whose rounds
+// are cheaper, allows 16).
+constexpr int kConvergenceAttempts = 12;
 constexpr int kMaxRequantizations = 3;  // of maps and means, in a layout's refinement
 
 }  // namespace

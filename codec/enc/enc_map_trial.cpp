@@ -75,17 +75,10 @@ bool SketchHolds(const Allocation& a, Eigen::Index width) { return 2 * Eigen::In
 
 }  // namespace
 
-// Whether parts may trade the global maps (or none) for their own.
 bool MayTryOwnMaps(const Animation& a, const EncodeOptions& o) {
   return a.frame_count > 1 && o.part_alignment && o.align != Alignment::kSimilarity && o.align != Alignment::kNone;
 }
 
-// The per-part map trial: a part's own maps can make a rigid part nearly
-// static; they are kept where the estimated rate, maps included, beats
-// what the part has now (the global maps, or none). Updates the layout's
-// parts, candidates, allocation and estimate. `global_frames` are the
-// layout's (only their maps' cost is read). Only a winner's PCA is kept
-// past its part's trial.
 void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
                 const std::shared_ptr<const Prepared>& global_frames, Layout* layout) {
   const uint32_t m = a.frame_count;

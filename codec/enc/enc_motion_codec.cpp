@@ -5,14 +5,11 @@
 // decompositions and between parts and single pass; a layout's parts are
 // built in enc_layout.cpp, given their own maps in enc_map_trial.cpp and
 // refined in enc_layout_encode.cpp.
-#include <Eigen/Dense>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
+#include <cstdio>
 #include <memory>
 #include <mutex>
-#include <system_error>
 #include <string>
 #include <thread>
 
@@ -52,7 +49,6 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
   }
   return settings;
 }
-
 
 }  // namespace
 
