@@ -17,6 +17,27 @@ ENTRIES = ["chickenCrossing", "horse-gallop", "pcow", "flag", "walker", "CesiumM
            "AnimatedMorphSphere", "MorphStressTest", "RiggedSimple", "AnimatedMorphCube"]
 
 
+def survey_inputs(gen, work, families, frames, resolution):
+    """(name, path) of every corpus entry (when ../shared/corpus is there) and
+    of each generated family, written into `work` by the mpca-gen at `gen`;
+    the creature keeps its own body size (`--resolution` is not its)."""
+    import subprocess
+    import sys
+    inputs = []
+    if os.path.isdir(CORPUS):
+        inputs += [(e, os.path.join(CORPUS, e, e + ".pc2")) for e in ENTRIES]
+    else:
+        print("../shared/corpus is absent: generated families only", file=sys.stderr)
+    for f in families:
+        path = os.path.join(work, f + ".pc2")
+        cmd = [gen, "--kind", f, "--frames", str(frames), "-o", path, "-f"]
+        if f != "creature":
+            cmd += ["--resolution", str(resolution)]
+        subprocess.run(cmd, check=True)
+        inputs.append(("gen:" + f, path))
+    return inputs
+
+
 def replace_section(path, name, table, producer):
     text = open(path, encoding="utf-8").read()
     begin, end = f"<!-- {name}:begin ({producer}) -->\n", f"<!-- {name}:end -->\n"

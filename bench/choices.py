@@ -20,7 +20,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
+from bench_common import ROOT, replace_section, survey_inputs  # noqa: E402
 
 FAMILIES = ["rigid-pieces", "biped", "quadruped", "waves", "flag", "drape", "soft-body", "noisy-still",
             "near-still"]
@@ -50,15 +50,7 @@ def main():
     enc = os.path.join(build, "mpca-enc")
     gen = os.path.join(build, "mpca-gen")
     work = tempfile.mkdtemp(prefix="mpca-choices-")
-    inputs = []
-    if os.path.isdir(CORPUS):
-        inputs += [(e, os.path.join(CORPUS, e, e + ".pc2")) for e in ENTRIES]
-    else:
-        print("../shared/corpus is absent: generated families only", file=sys.stderr)
-    for f in FAMILIES:
-        path = os.path.join(work, f + ".pc2")
-        subprocess.run([gen, "--kind", f, "--resolution", "24", "--frames", "120", "-o", path, "-f"], check=True)
-        inputs.append(("gen:" + f, path))
+    inputs = survey_inputs(gen, work, FAMILIES, frames=120, resolution=24)
     lines = ["| input | target | default bpvf | parts | best single pass | ratio | pca none | pca affine | "
              "v0.3.0-like | default s | v0.3.0-like s |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -30,7 +30,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import CORPUS, ENTRIES  # noqa: E402
+from bench_common import survey_inputs  # noqa: E402
 
 FAMILIES = ["creature", "rigid-pieces", "biped", "quadruped", "waves", "flag", "drape", "soft-body",
             "noisy-still", "near-still"]
@@ -78,18 +78,7 @@ def main():
     old, new, both, new_only = parse(sys.argv[1:])
     gen = os.path.join(os.path.dirname(new), "mpca-gen")
     with tempfile.TemporaryDirectory(prefix="mpca-compare-") as work:
-        inputs = []
-        if os.path.isdir(CORPUS):
-            inputs += [(e, os.path.join(CORPUS, e, e + ".pc2")) for e in ENTRIES]
-        else:
-            print("../shared/corpus is absent: generated families only", file=sys.stderr)
-        for f in FAMILIES:
-            path = os.path.join(work, f + ".pc2")
-            cmd = [gen, "--kind", f, "--frames", "200", "-o", path, "-f"]
-            if f != "creature":
-                cmd += ["--resolution", "48"]
-            subprocess.run(cmd, check=True)
-            inputs.append(("gen:" + f, path))
+        inputs = survey_inputs(gen, work, FAMILIES, frames=200, resolution=48)
         out = os.path.join(work, "out.mpca")
         print("| input | target | old bytes | new bytes | new / old | old s | new s |")
         print("|---|---|---:|---:|---:|---:|---:|")
