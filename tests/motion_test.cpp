@@ -461,6 +461,45 @@ TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
   }
 }
 
+// A part whose own-map allocation takes more than half of its sketch is
+// solved again in full (SketchHolds): on the generated biped at 200 frames
+// one part of the chosen decomposition does, at both targets. The trial
+// counts it (one PCA more than the trial in full makes), and the file
+// stays within 1 % of the one made with every trial PCA in full.
+TEST(MotionCodec, MapTrialSolvesAgainInFullWhereTheSketchIsTooNarrow) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {48, 200, 30});
+  struct Trial {
+    EncodeResult result;
+    int pcas = 0, sketched = 0, redone = 0;
+  };
+  auto encode = [&a](bool sketch) {
+    Trial t;
+    EncodeOptions o;
+    o.sketch_map_trial = sketch;
+    o.progress = [&t](const std::string& s) {
+      int parts = 0, pcas = 0, sketched = 0, redone = 0;
+      if (std::sscanf(s.c_str(), "per-part maps of %d parts: %d PCAs, %d in a sketched subspace (%d", &parts, &pcas,
+                      &sketched, &redone) == 4)
+        t.pcas += pcas, t.sketched += sketched, t.redone += redone;
+    };
+    t.result = EncodeMotion(a, o);
+    return t;
+  };
+  const Trial sketched = encode(true), full = encode(false);
+  ASSERT_TRUE(sketched.result.target_met && full.result.target_met);
+  EXPECT_LE(MeasureError(a, DecodeAnimation(sketched.result.bytes, "biped").positions.data()).kg_percent, 0.5);
+  std::printf("[ sketch ] %d PCAs, %d sketched, %d solved again in full, %zu bytes; in full: %d PCAs, %zu bytes\n",
+              sketched.pcas, sketched.sketched, sketched.redone, sketched.result.bytes.size(), full.pcas,
+              full.result.bytes.size());
+  EXPECT_GE(sketched.redone, 1);
+  EXPECT_EQ(full.sketched, 0);
+  EXPECT_EQ(full.redone, 0);
+  // Each part solved again makes one PCA (in full) beyond its sketch.
+  EXPECT_EQ(sketched.pcas - sketched.sketched, sketched.redone);
+  EXPECT_EQ(sketched.pcas, full.pcas + sketched.redone);
+  EXPECT_LE(double(sketched.result.bytes.size()), 1.01 * double(full.result.bytes.size()));
+}
+
 // Large frames are encoded holding one copy at a time (the sides one after
 // the other, the global alignments scored one after the other, unaligned
 // frames made again when they win): the same bytes as side by side. Run

@@ -24,9 +24,10 @@ struct OwnBuild {
   PartData part;                 // once built; frames dropped (EncodeLayout rebuilds them)
   PartCandidate candidate;       // pca and bases: set them to part's where it is read
 
-  // PCAs made, for the progress report: in full and in a sketch.
+  // PCAs made, for the progress report: in full and in a sketch, and the
+  // sketches thrown away for a full PCA (SketchHolds).
   struct Work {
-    std::atomic<int> full{0}, sketched{0};
+    std::atomic<int> full{0}, sketched{0}, redone{0};
   };
 
   // Bounds the build, and builds it where the bound is below `beat` (or
@@ -140,6 +141,7 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
             if (b.part.sketched && !SketchHolds(theirs, b.sketch_width)) {
               // The part needs more of its subspace than a sketch gives
               // accurately: the full PCA, from now on.
+              ++work.redone;
               b = OwnBuild();
               b.MakeIfBelow(a, o, *global_frames, parts[p].membership, v == 1, budget, INFINITY, &work);
               c = b.candidate;
@@ -192,7 +194,8 @@ void TryOwnMaps(const Animation& a, const EncodeOptions& o, double budget,
   if (o.progress)
     o.progress("per-part maps of " + std::to_string(seg.part_count) + " parts: " +
                std::to_string(work.full + work.sketched) + " PCAs, " + std::to_string(work.sketched) +
-               " in a sketched subspace; " + std::to_string(switched) + " parts switched");
+               " in a sketched subspace (" + std::to_string(work.redone) + " of them solved again in full); " +
+               std::to_string(switched) + " parts switched");
 }
 
 }  // namespace mpca::enc
