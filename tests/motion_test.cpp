@@ -463,9 +463,10 @@ TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
 
 // A part whose own-map allocation takes more than half of its sketch is
 // solved again in full (SketchHolds): on the generated biped at 200 frames
-// one part of the chosen decomposition does, at both targets. The trial
-// counts it (one PCA more than the trial in full makes), and the file
-// stays within 1 % of the one made with every trial PCA in full.
+// and 0.5 % a few parts do (2 when written, counted over every
+// decomposition the trial runs on), most do not. Each redone part makes one
+// PCA more than the trial in full, and the file stays within 1 % of the
+// one made with every trial PCA in full.
 TEST(MotionCodec, MapTrialSolvesAgainInFullWhereTheSketchIsTooNarrow) {
   const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {48, 200, 30});
   struct Trial {
@@ -492,6 +493,7 @@ TEST(MotionCodec, MapTrialSolvesAgainInFullWhereTheSketchIsTooNarrow) {
               sketched.pcas, sketched.sketched, sketched.redone, sketched.result.bytes.size(), full.pcas,
               full.result.bytes.size());
   EXPECT_GE(sketched.redone, 1);
+  EXPECT_LT(sketched.redone, sketched.sketched / 2);  // a refusal that fired for every part would pass the rest
   EXPECT_EQ(full.sketched, 0);
   EXPECT_EQ(full.redone, 0);
   // Each part solved again makes one PCA (in full) beyond its sketch.
