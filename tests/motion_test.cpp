@@ -594,6 +594,41 @@ TEST(SimilarityMaps, MatrixIsAScaledRotation) {
   EXPECT_NEAR(m[9], 1e-8f, 1e-12);
 }
 
+// FitAlignment's stored map D_k takes the first frame, centred, to frame k:
+// for frame 1 = A x + t it is [A | A c0 + t] (c0 the first frame's
+// centroid), up to the fit's tiny ridge towards the identity. A
+// non-symmetric A, so that a transposed cross term shows.
+TEST(AffineMaps, FitRecoversAKnownAffineMotion) {
+  Animation a = test::SmallCreature();
+  a.frame_count = 2;
+  a.positions.resize(size_t(a.vertex_count) * 6);
+  const double m[3][3] = {{1.1, 0.3, -0.2}, {-0.1, 0.9, 0.4}, {0.25, -0.15, 1.2}};
+  const double t[3] = {0.5, -1.5, 2.0};
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (uint32_t i = 0; i < a.vertex_count; ++i)
+    for (int r = 0; r < 3; ++r) {
+      double x = t[r];
+      for (int k = 0; k < 3; ++k) x += m[r][k] * a.Frame(0)[3 * i + uint32_t(k)];
+      a.Frame(1)[3 * i + uint32_t(r)] = float(x);
+      c(r) += a.Frame(0)[3 * i + uint32_t(r)];
+    }
+  c /= a.vertex_count;
+  for (int threads : {1, 2}) {
+    const std::vector<enc::AffineMap> fit = enc::FitAlignment(a, threads);
+    ASSERT_EQ(fit.size(), 2u);
+    for (int r = 0; r < 3; ++r) {
+      double translation = t[r];
+      for (int k = 0; k < 3; ++k) {
+        translation += m[r][k] * c(k);
+        EXPECT_NEAR(fit[1][size_t(4 * r + k)], m[r][k], 1e-4) << r << k;
+        EXPECT_NEAR(fit[0][size_t(4 * r + k)], r == k ? 1.0 : 0.0, 1e-4) << r << k;
+      }
+      EXPECT_NEAR(fit[1][size_t(4 * r + 3)], translation, 1e-4) << r;
+      EXPECT_NEAR(fit[0][size_t(4 * r + 3)], c(r), 1e-4) << r;
+    }
+  }
+}
+
 TEST(SimilarityMaps, FitRecoversARigidMotion) {
   Animation a = test::SmallCreature();
   a.frame_count = 2;
