@@ -14,7 +14,10 @@ namespace {
 // planar runs, step delta / sigma_j) and its coefficient run (step delta).
 double ComponentBits(const PartCandidate& p, int j, uint32_t frames, double delta) {
   const double sigma = std::sqrt(p.pca->energy(j));
-  QuantizedArray basis;
+  // Per thread, reused: the allocation estimates components by the ten
+  // thousand (chickenCrossing's default encode: 32 000), each into fresh
+  // arrays before.
+  thread_local QuantizedArray basis, coefficient;
   basis.runs = 3;
   basis.run_length = p.vertex_count;
   basis.steps.assign(3, float(delta / sigma));
@@ -22,7 +25,6 @@ double ComponentBits(const PartCandidate& p, int j, uint32_t frames, double delt
   for (uint32_t i = 0; i < p.vertex_count; ++i)
     for (uint32_t c = 0; c < 3; ++c)
       basis.values[size_t(c) * p.vertex_count + i] = QuantizeValue((*p.bases)(3 * i + c, j), basis.steps[0]);
-  QuantizedArray coefficient;
   coefficient.runs = 1;
   coefficient.run_length = frames;
   coefficient.steps = {float(delta)};

@@ -47,6 +47,29 @@ std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const
   return r;
 }
 
+// Residuals of predictor 0, 1 or 2 into `out` (resized), as Residuals
+// makes them: the estimate's path, which reuses one buffer per thread.
+void TimeResiduals(const QuantizedArray& a, uint8_t predictor, std::vector<int32_t>* out) {
+  out->resize(a.values.size());
+  int32_t* r = out->data();
+  for (uint32_t run = 0; run < a.runs; ++run) {
+    const int32_t* values = a.values.data() + size_t(run) * a.run_length;
+    int32_t* residuals = r + size_t(run) * a.run_length;
+    if (predictor == format::kPredictNone) {
+      std::copy(values, values + a.run_length, residuals);
+      continue;
+    }
+    uint32_t previous = 0, before = 0;  // wraps as the decoder does
+    for (uint32_t i = 0; i < a.run_length; ++i) {
+      uint32_t prediction = previous;
+      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
+      residuals[i] = int32_t(uint32_t(values[i]) - prediction);
+      before = previous;
+      previous = uint32_t(values[i]);
+    }
+  }
+}
+
 std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_out, int level) {
   uint32_t max_z = 0;
   for (int32_t v : residuals) max_z = std::max(max_z, Zigzag(v));
@@ -74,14 +97,16 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
   return packed;
 }
 
-double Entropy(const std::vector<int32_t>& residuals) {
+double Entropy(const int32_t* values, size_t count) {
   // Zero-order entropy from the count of each value, summed in increasing
   // value order (so the figure, and every choice made from it, is the same
   // however the counts are found). Small magnitudes, nearly all of them,
   // are counted in a table; the rest, and short arrays, by sorting. The
   // sort alone took 28 % of a single-pass encode of chickenCrossing.
   constexpr int32_t kRange = 4096;
-  const double n = double(residuals.size());
+  const int32_t* const begin = values;
+  const int32_t* const end = values + count;
+  const double n = double(count);
   double bits = 0;
   size_t symbols = 0;
   auto add = [&](size_t count) {
@@ -96,6 +121,9 @@ double Entropy(const std::vector<int32_t>& residuals) {
       i = j;
     }
   };
+  // Scratch kept per thread: the rate search estimates arrays by the
+  // thousand, and a fresh vector each time was a tenth of its cost.
+  thread_local std::vector<int32_t> sorted, below, above;
   // A table pass costs the span of values; sorting costs the count. Sort
   // only when the values are spread far apart: short arrays of small values,
   // which the rate search estimates by the thousand on small meshes, are
@@ -103,25 +131,27 @@ double Entropy(const std::vector<int32_t>& residuals) {
   // The extremes in a loop the compiler vectorizes (std::minmax_element's
   // branches were a third of this function's time in the rate search).
   int32_t min = INT32_MAX, max = INT32_MIN;
-  for (int32_t v : residuals) {
-    min = v < min ? v : min;
-    max = v > max ? v : max;
+  for (const int32_t* v = begin; v != end; ++v) {
+    min = *v < min ? *v : min;
+    max = *v > max ? *v : max;
   }
   int64_t span = 0;
-  if (!residuals.empty()) span = int64_t(std::min(max, kRange)) - int64_t(std::max(min, -kRange));
-  if (span > 4 * int64_t(residuals.size()) + 64) {
-    std::vector<int32_t> sorted = residuals;
+  if (count > 0) span = int64_t(std::min(max, kRange)) - int64_t(std::max(min, -kRange));
+  if (span > 4 * int64_t(count) + 64) {
+    sorted.assign(begin, end);
     std::sort(sorted.begin(), sorted.end());
     add_sorted(sorted);
     return bits + 16.0 * double(symbols);  // a rough price for the symbol table
   }
   thread_local std::vector<uint32_t> table(2 * kRange + 1, 0);
-  std::vector<int32_t> below, above;
+  below.clear();
+  above.clear();
   // The table's occupied span, from the extremes (empty when every value
   // lies outside it: lo > hi).
   const int32_t lo = std::max(min, -kRange), hi = std::min(max, kRange);
   uint32_t* counts = table.data() + kRange;
-  for (int32_t v : residuals) {
+  for (const int32_t* p = begin; p != end; ++p) {
+    const int32_t v = *p;
     if (v < -kRange) {
       below.push_back(v);
     } else if (v > kRange) {
@@ -208,7 +238,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear, format::kPredictMesh})
     if (predictor <= max_predictor && (predictor != format::kPredictMesh || mesh)) {
       residuals[predictor] = Residuals(a, predictor, mesh);
-      ranked.push_back({Entropy(residuals[predictor]), predictor});
+      ranked.push_back({Entropy(residuals[predictor].data(), residuals[predictor].size()), predictor});
     }
   std::sort(ranked.begin(), ranked.end());
   // Zero-order entropy does not see zstd's long matches: on arrays that
@@ -264,8 +294,15 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
 
 double EstimateBits(const QuantizedArray& a) {
   double bits = INFINITY;
-  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear})
-    bits = std::min(bits, Entropy(Residuals(a, predictor)));
+  thread_local std::vector<int32_t> residuals;
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear}) {
+    if (predictor == format::kPredictNone) {  // the values themselves: no copy
+      bits = std::min(bits, Entropy(a.values.data(), a.values.size()));
+      continue;
+    }
+    TimeResiduals(a, predictor, &residuals);
+    bits = std::min(bits, Entropy(residuals.data(), residuals.size()));
+  }
   return bits;
 }
 
