@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_clip_grams.h"
 #include "codec/enc/enc_mesh_graph.h"
 #include "codec/enc/enc_segment.h"
 #include "codec/enc/enc_topology.h"
@@ -18,6 +19,7 @@
 #include "codec/common/similarity_map.h"
 #include <Eigen/Dense>
 #include "corpus/families.h"
+#include "corpus/generator.h"
 #include "io/input.h"
 #include "mpca/mpca.h"
 #include "tests/test_support.h"
@@ -467,6 +469,34 @@ TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
 // decomposition the trial runs on), most do not. Each redone part makes one
 // PCA more than the trial in full, and the file stays within 1 % of the
 // one made with every trial PCA in full.
+// A default encode's two sides share the clip's Grams (enc_clip_grams.h):
+// each side's file must be the one it makes alone, whichever side made the
+// Grams, and the second side must really take them (else the rest would
+// pass with no sharing at all). 140 frames: the motion side's subspace, the
+// user of the shared Gram, starts at 128.
+TEST(MotionCodec, SharedGramsMakeTheFilesEachSideMakesAlone) {
+  const Animation a = corpus::GenerateCreature({24, 12, 140, 30.0});
+  const EncodeOptions o;
+  const std::vector<uint8_t> motion = EncodeMotion(a, o).bytes, single = EncodePca(a, o).bytes;
+  {
+    enc::ClipGrams grams;  // the single pass first, as in most default encodes
+    EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
+    const size_t made = grams.made();
+    EXPECT_EQ(made, 2u);  // with and without affine alignment
+    EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
+    EXPECT_EQ(grams.made(), made) << "the motion side made its own Grams";
+    EXPECT_GE(grams.requests(), 2 * made) << "the motion side did not ask for the shared Grams";
+  }
+  {
+    enc::ClipGrams grams;  // the motion side first (one thread, or a slow single pass)
+    EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
+    const size_t made = grams.made();
+    EXPECT_EQ(made, 2u);
+    EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
+    EXPECT_EQ(grams.made(), made) << "the single pass made its own Grams";
+  }
+}
+
 TEST(MotionCodec, MapTrialSolvesAgainInFullWhereTheSketchIsTooNarrow) {
   const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {48, 200, 30});
   struct Trial {

@@ -1,10 +1,13 @@
 #include "codec/enc/enc_layout.h"
 
+#include "codec/enc/enc_clip_grams.h"
+
 #include <algorithm>
 #include <stdexcept>
 
 #include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_parallel.h"
+#include "codec/enc/enc_quantize.h"
 
 namespace mpca::enc {
 
@@ -41,12 +44,27 @@ std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s) {
   return basis;
 }
 
-GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o) {
+GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o,
+                              ClipGrams* grams) {
   GlobalFrames g;
   auto prepared = std::make_shared<Prepared>(Prepare(a, aligned, budget, /*remove_mean=*/false, 0, false, o.threads));
   auto subspace = std::make_shared<TimeSubspace>();
+  // The subspace's centred Gram comes from the single pass's (shared in a
+  // default encode, else made here the same way, so that the motion side's
+  // files are the same alone or beside the single pass): from these frames
+  // less the mean the single pass removes, a block at a time.
+  ClipGrams alone;
+  if (!grams) grams = &alone;
+  const Eigen::MatrixXd& y = prepared->y;
+  const FrameGramSource gram = [&]() -> std::shared_ptr<const Eigen::MatrixXd> {
+    const ClipGrams::Grams g = grams->Get(aligned, budget, [&] {
+      const Eigen::VectorXd mean = QuantizedRowMeans(y, budget, 0, nullptr);  // Prepare's, for the single pass
+      return GramsOfShiftedFrames(y, &mean);
+    });
+    return std::shared_ptr<const Eigen::MatrixXd>(g, &g->centred);
+  };
   if (o.part_pca_subspace &&
-      DominantTimeSubspace(prepared->y, kSubspaceShare * budget / prepared->amplification, subspace.get()))
+      DominantTimeSubspace(prepared->y, kSubspaceShare * budget / prepared->amplification, subspace.get(), gram))
     g.subspace = std::move(subspace);
   g.prepared = std::move(prepared);
   return g;

@@ -23,6 +23,8 @@
 
 namespace mpca::enc {
 
+class ClipGrams;
+
 // Estimates and refinement aim this far under the budget.
 constexpr double kPartsAim = 0.95;
 // Components a part of a decomposition may have (one part holding the
@@ -68,7 +70,10 @@ constexpr double kSubspaceShare = 0.02;
 std::shared_ptr<TimeSubspace> BasisOnly(const TimeSubspace& s);
 
 // The global frames under one alignment, with their subspace where it pays.
-GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o);
+// `grams`, when given, holds the frames' centred Gram for the subspace
+// (shared with the single-pass side of a default encode).
+GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, const EncodeOptions& o,
+                              ClipGrams* grams = nullptr);
 // Unaligned global frames without the frames themselves: their mean, and
 // their subspace's basis without its projection. WithFramesAgain makes
 // them again, the same values (Prepare and the projection are functions of

@@ -15,6 +15,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_boundary.h"
+#include "codec/enc/enc_clip_grams.h"
 #include "codec/enc/enc_layout.h"
 #include "codec/enc/enc_layout_encode.h"
 #include "codec/enc/enc_map_trial.h"
@@ -52,7 +53,9 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
 
 }  // namespace
 
-EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
+EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) { return EncodeMotionSharing(a, o, nullptr); }
+
+EncodeResult EncodeMotionSharing(const Animation& a, const EncodeOptions& o, ClipGrams* grams) {
   Validate(a);
   const double budget = BudgetFor(a, o.target_error).budget;
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
@@ -84,7 +87,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   }
   if (distinct.empty()) {
     say("one part: single-pass PCA");
-    return EncodePca(a, o);
+    return EncodePcaSharing(a, o, grams);
   }
   // The global alignment is chosen on the first decomposition, then every
   // decomposition is scored under it.
@@ -99,7 +102,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   std::vector<GlobalFrames> frames(globals.size());
   auto score = [&](size_t i) {
     try {
-      frames[i] = MakeGlobalFrames(a, globals[i], budget, o);
+      frames[i] = MakeGlobalFrames(a, globals[i], budget, o, grams);
       first[i] = BuildLayout(a, graph, segs[distinct[0]], globals[i], frames[i], o, budget);
     } catch (const Error&) {
       if (!globals[i] || globals.size() == 1) throw;  // affine maps singular once quantized: not a candidate
@@ -196,7 +199,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
   // every part needs more than it may have): single-pass PCA can.
   if (!layouts[chosen].alloc.feasible) {
     say("parts cannot reach the target: single-pass PCA");
-    return EncodePca(a, o);
+    return EncodePcaSharing(a, o, grams);
   }
   // The global frames (3N x M) are let go here so that each encode below
   // holds at most one copy: a layout that lost them rebuilds them (the same
@@ -225,7 +228,7 @@ EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
     // A part's maps turned singular when requantized finer: the
     // single-pass file has no part maps to lose.
     say("part maps singular once quantized: single-pass PCA");
-    return EncodePca(a, o);
+    return EncodePcaSharing(a, o, grams);
   }
 }
 
@@ -270,10 +273,14 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // Side by side, each side's peak (a copy of the frames and a decoded
   // check) met the other's at random: 1.40 to 1.57 GB on the stand-in
   // against issue 12's 1.5 GB.
+  // Both sides form a Gram of the clip's frames under each alignment: made
+  // once for both (the same files as each side alone).
+  ClipGrams clip_grams;
+  ClipGrams* grams = &clip_grams;
   if (o.threads == 1 || OneCopyAtATime(a, o)) {
-    results[0] = EncodeMotion(a, o);
+    results[0] = EncodeMotionSharing(a, o, grams);
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
-    results[1] = EncodePca(a, o);
+    results[1] = EncodePcaSharing(a, o, grams);
   } else {
     // Both sides keep the thread count: single pass finishes first and the
     // motion side then needs every core (while both are busy, each side's
@@ -289,7 +296,9 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
         std::lock_guard<std::mutex> lock(said);
         o.progress(s);
       };
-    ParallelFor(2, threads, [&](size_t i) { results[i] = i == 0 ? EncodeMotion(a, side) : EncodePca(a, side); });
+    ParallelFor(2, threads, [&](size_t i) {
+      results[i] = i == 0 ? EncodeMotionSharing(a, side, grams) : EncodePcaSharing(a, side, grams);
+    });
   }
   return enc::BetterResult(results[0], results[1]) ? results[0] : results[1];
 }

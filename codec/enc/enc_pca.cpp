@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <vector>
 
 namespace mpca::enc {
 
@@ -160,6 +162,70 @@ GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& block
   return PcaOfGram(gram, /*by_frames=*/true, nullptr, max_vectors);
 }
 
+namespace {
+
+// One block's share of FrameGram: its rows' outer products. Eigen packs
+// both operands before multiplying, so a view into y and a copy of the
+// same values give the same bits (FrameGrams tests check it).
+template <typename Rows>
+void AddBlockGram(const Rows& rows, Eigen::MatrixXd* gram) {
+  gram->selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+}
+
+}  // namespace
+
+Eigen::MatrixXd FrameGram(const Eigen::MatrixXd& y) {
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(y.cols(), y.cols());
+  for (Eigen::Index r = 0; r < y.rows(); r += kRowBlock)
+    AddBlockGram(y.middleRows(r, std::min(kRowBlock, y.rows() - r)), &gram);
+  return gram;
+}
+
+GramPca PcaOfFrameGram(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& y, int max_vectors) {
+  if (gram.rows() != y.cols() || gram.cols() != y.cols() || y.rows() < y.cols())
+    throw std::logic_error("PcaOfFrameGram: the Gram does not match the frames");
+  return PcaOfGram(gram, /*by_frames=*/true, &y, max_vectors);
+}
+
+FrameGrams GramsOfShiftedFrames(const Eigen::MatrixXd& y, const Eigen::VectorXd* less) {
+  const Eigen::Index rows = y.rows(), m = y.cols();
+  if (less && less->size() != rows) throw std::logic_error("GramsOfShiftedFrames: one value per row");
+  FrameGrams g;
+  g.shifted = Eigen::MatrixXd::Zero(m, m);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(m);
+  double s = 0;
+  std::vector<double> delta;
+  Eigen::MatrixXd shifted_rows;
+  for (Eigen::Index r = 0; r < rows; r += kRowBlock) {
+    const Eigen::Index count = std::min(kRowBlock, rows - r);
+    auto add = [&](const auto& b) {
+      AddBlockGram(b, &g.shifted);
+      // The rows' means, then w += B^T delta and s += |delta|^2, as plain
+      // loops: the same sums in the same order for a view and a copy.
+      delta.assign(size_t(count), 0.0);
+      for (Eigen::Index f = 0; f < m; ++f)
+        for (Eigen::Index i = 0; i < count; ++i) delta[size_t(i)] += b(i, f);
+      for (double& d : delta) d /= double(m), s += d * d;
+      for (Eigen::Index f = 0; f < m; ++f) {
+        double sum = w(f);
+        for (Eigen::Index i = 0; i < count; ++i) sum += b(i, f) * delta[size_t(i)];
+        w(f) = sum;
+      }
+    };
+    if (less) {
+      shifted_rows = y.middleRows(r, count);
+      shifted_rows.colwise() -= less->segment(r, count);  // RemoveMean's subtraction
+      add(shifted_rows);
+    } else {
+      add(y.middleRows(r, count));
+    }
+  }
+  g.centred = g.shifted;
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = j; i < m; ++i) g.centred(i, j) -= (w(i) + w(j)) - s;
+  return g;
+}
+
 Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k,
                                     Eigen::Index block_rows) {
   Eigen::MatrixXd u(rows, k), block;
@@ -178,19 +244,21 @@ Eigen::MatrixXd SpatialBases(const Eigen::MatrixXd& y, const GramPca& pca, int k
   return u;
 }
 
-bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out) {
+bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out, const FrameGramSource& gram) {
   const Eigen::Index m = y.cols();
   if (m < kPartialSolveSide || y.rows() < m) return false;
   // The PCA of the row-centred frames, a block of rows at a time: a
   // centred copy of the whole 3N x M matrix would double the encoder's
   // peak memory on long windows of large meshes.
-  const GramPca pca = BlockedGramPca(
-      y.rows(), m,
-      [&y](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* block) {
-        *block = y.middleRows(first, count);
-        block->colwise() -= block->rowwise().mean();
-      },
-      int(m / 2));
+  const std::shared_ptr<const Eigen::MatrixXd> given = gram ? gram() : nullptr;
+  const GramPca pca = given ? PcaOfGram(*given, /*by_frames=*/true, nullptr, int(m / 2))
+                            : BlockedGramPca(
+                                  y.rows(), m,
+                                  [&y](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* block) {
+                                    *block = y.middleRows(first, count);
+                                    block->colwise() -= block->rowwise().mean();
+                                  },
+                                  int(m / 2));
   Eigen::Index j = pca.energy.size();
   double tail = 0;
   while (j > 0 && tail + std::max(0.0, pca.energy(j - 1)) <= floor) tail += std::max(0.0, pca.energy(--j));

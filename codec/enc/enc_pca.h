@@ -4,6 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 
 namespace mpca::enc {
 
@@ -39,6 +40,28 @@ GramPca BlockedGramPca(Eigen::Index rows, Eigen::Index m, const RowBlocks& block
 Eigen::MatrixXd BlockedSpatialBases(Eigen::Index rows, const RowBlocks& blocks, const GramPca& pca, int k,
                                     Eigen::Index block_rows = kRowBlock);
 
+// The Gram over frames Y^T Y (lower triangle, M <= rows), summed over
+// blocks of kRowBlock rows, and the PCA of y from it (ComputeGramPca's
+// solve). The single-pass plan's PCA, in two steps so that the Gram can be
+// made once for a default encode's two sides (enc_clip_grams.h).
+Eigen::MatrixXd FrameGram(const Eigen::MatrixXd& y);
+GramPca PcaOfFrameGram(const Eigen::MatrixXd& gram, const Eigen::MatrixXd& y, int max_vectors = -1);
+
+// Both Grams a default encode's sides form of the clip's frames: of the
+// frames less a per-row value q (the single pass's, less their quantized
+// mean), FrameGram's bits, and of the frames less their exact row means
+// (what the motion side's subspace solves), derived from the first: with
+// delta = the shifted rows' means, w = Y^T delta and s = delta^T delta, it
+// is G - w 1^T - 1 w^T + s 1 1^T. Shifted rows keep every term small, so
+// nothing large cancels: the centred Gram up to rounding, for an M-vector's
+// work. `less` null: y is already shifted (the single pass's own frames);
+// else each block of y less it is formed in turn (no copy of y), with the
+// same values RemoveMean would leave. Either way the same bits.
+struct FrameGrams {
+  Eigen::MatrixXd shifted, centred;  // lower triangles
+};
+FrameGrams GramsOfShiftedFrames(const Eigen::MatrixXd& y, const Eigen::VectorXd* less);
+
 // The time subspace that holds nearly all of a sequence's motion, shared by
 // the parts cut from it: a part's PCA is then solved on J x J instead of
 // M x M (its rows are rows of the same data). What the subspace misses is
@@ -57,7 +80,13 @@ struct TimeSubspace {
 // is at most `floor`, plus the constant direction, and z = Y V. False when
 // that would keep more than half of the frames' dimensions (nothing saved)
 // or there are too few frames to gain from it.
-bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out);
+// `gram`, when given, returns the Gram over frames of y's rows less their
+// exact means (lower triangle; made elsewhere, e.g. GramsOfShiftedFrames),
+// called only where the subspace is tried; else it is formed here, a block
+// of rows at a time.
+using FrameGramSource = std::function<std::shared_ptr<const Eigen::MatrixXd>()>;
+bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out,
+                          const FrameGramSource& gram = nullptr);
 
 // The subspace of the first j orthonormal time vectors (columns of `time`,
 // M rows) plus the constant direction, basis only (z left empty). False,

@@ -10,6 +10,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_align.h"
+#include "codec/enc/enc_clip_grams.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_pca.h"
 #include "codec/enc/enc_quantize.h"
@@ -82,12 +83,23 @@ struct SinglePassPlan {
   double estimated_bits = 0;
 };
 
-SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, double budget) {
+SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, double budget,
+                    enc::ClipGrams* grams) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
   SinglePassPlan plan;
   plan.aligned = aligned;
   plan.prepared = Prepare(a, aligned, budget, true, 0, false, o.threads);
-  plan.pca = enc::ComputeGramPca(plan.prepared.y);
+  const Eigen::MatrixXd& y = plan.prepared.y;
+  if (y.cols() > y.rows()) {
+    plan.pca = enc::ComputeGramPca(y);  // fewer coordinates than frames: the Gram over coordinates
+  } else if (grams) {
+    // Shared with the motion side's global frames (enc_clip_grams.h),
+    // FrameGram's bits whichever side makes it.
+    const enc::ClipGrams::Grams g = grams->Get(aligned, budget, [&y] { return enc::GramsOfShiftedFrames(y, nullptr); });
+    plan.pca = enc::PcaOfFrameGram(g->shifted, y);
+  } else {
+    plan.pca = enc::PcaOfFrameGram(enc::FrameGram(y), y);
+  }
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
   const ComponentChoice choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m, o.bases);
@@ -220,7 +232,9 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
 
 }  // namespace
 
-EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
+EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) { return EncodePcaSharing(a, o, nullptr); }
+
+EncodeResult EncodePcaSharing(const Animation& a, const EncodeOptions& o, enc::ClipGrams* grams) {
   Validate(a);
   const TargetBudget target = BudgetFor(a, o.target_error);
   const double denominator = target.denominator, budget = target.budget;
@@ -250,7 +264,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   std::vector<std::exception_ptr> failed(alignments.size());
   enc::ParallelFor(alignments.size(), o.threads, [&](size_t i) {
     try {
-      planned[i] = Plan(a, o, alignments[i], budget);
+      planned[i] = Plan(a, o, alignments[i], budget, grams);
     } catch (const Error&) {
       failed[i] = std::current_exception();
     }
@@ -279,7 +293,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   Encoded best;
   for (size_t i = 0; i < plans.size(); ++i) {
     if (replan[i] && best.result.target_met) break;
-    if (replan[i]) plans[i] = Plan(a, o, plans[i].aligned, budget);
+    if (replan[i]) plans[i] = Plan(a, o, plans[i].aligned, budget, grams);
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }
@@ -289,7 +303,7 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   // target; its metadata says it has no alignment.
   if (!best.result.target_met && o.align == Alignment::kAffine && m >= 2) {
     say("affine maps cannot reach the target: trying without alignment");
-    Encoded e = Refine(a, o, Plan(a, o, false, budget), budget, denominator, topology);
+    Encoded e = Refine(a, o, Plan(a, o, false, budget, grams), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }
   if (o.zstd_level != best.contents.zstd_level) {

@@ -143,7 +143,7 @@ Prepared Prepare(const Animation& a, bool aligned, double budget, bool remove_me
   return p;
 }
 
-QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step) {
+Eigen::VectorXd QuantizedRowMeans(const Eigen::MatrixXd& y, double budget, double noise_step, QuantizedArray* out) {
   // Quantized first, so the PCA models what the decoder will add to it.
   const uint32_t n = uint32_t(y.rows() / 3), m = uint32_t(y.cols());
   Eigen::VectorXd mean = y.rowwise().mean();
@@ -162,6 +162,13 @@ QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step) 
       q.values[size_t(c) * n + i] = v;
       mean_q(3 * i + c) = Dequantize(v, step);
     }
+  if (out) *out = std::move(q);
+  return mean_q;
+}
+
+QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step) {
+  QuantizedArray q;
+  const Eigen::VectorXd mean_q = QuantizedRowMeans(y, budget, noise_step, &q);
   y.colwise() -= mean_q;
   return q;
 }

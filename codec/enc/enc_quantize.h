@@ -37,6 +37,9 @@ Prepared Prepare(const Animation& animation, bool aligned, double budget, bool r
 // noise_step / sqrt(M) when noise_step > 0) and subtracts the quantized
 // mean from y.
 QuantizedArray RemoveMean(Eigen::MatrixXd& y, double budget, double noise_step = 0);
+// The dequantized row means RemoveMean would subtract from y (and, when
+// `q` is given, the array it would return), y left as it is.
+Eigen::VectorXd QuantizedRowMeans(const Eigen::MatrixXd& y, double budget, double noise_step, QuantizedArray* q);
 
 // Bases in the stream's planar layout, component j with step delta / sigma_j
 // so that each component adds the same distortion per unit step.
