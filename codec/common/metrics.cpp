@@ -47,11 +47,16 @@ double KgDenominator(const Animation& a) {
 }
 
 double BoundingDiagonal(const Animation& a) {
+  // Per point, not per float with i % 3: the encoder's self-check measures
+  // every attempt, and the modulo made this a tenth of that. Minima and
+  // maxima do not depend on the order, so the bounds are the same.
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < a.positions.size(); ++i) {
-    lo[i % 3] = std::min(lo[i % 3], double(a.positions[i]));
-    hi[i % 3] = std::max(hi[i % 3], double(a.positions[i]));
-  }
+  const float* p = a.positions.data();
+  for (size_t i = 0, points = a.positions.size() / 3; i < points; ++i, p += 3)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], double(p[k]));
+      hi[k] = std::max(hi[k], double(p[k]));
+    }
   return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
