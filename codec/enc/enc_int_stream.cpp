@@ -97,6 +97,27 @@ std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_
   return packed;
 }
 
+// Sorts `v` ascending, as std::sort would, by four byte-wise counting
+// passes (the sign bit flipped so that negative values come first): the
+// entropy of spread arrays sorts a few hundred values at a time, where
+// std::sort's mispredicted comparisons were a fortieth of a default encode.
+void RadixSort(std::vector<int32_t>& v) {
+  if (v.size() < 2) return;
+  thread_local std::vector<uint32_t> keys, spare;
+  keys.resize(v.size());
+  spare.resize(v.size());
+  for (size_t i = 0; i < v.size(); ++i) keys[i] = uint32_t(v[i]) ^ 0x80000000u;
+  for (int shift = 0; shift < 32; shift += 8) {
+    size_t start[257] = {0};
+    for (uint32_t k : keys) ++start[((k >> shift) & 0xFF) + 1];
+    if (start[((keys[0] >> shift) & 0xFF) + 1] == keys.size()) continue;  // one byte value: the order stands
+    for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+    for (uint32_t k : keys) spare[start[(k >> shift) & 0xFF]++] = k;
+    keys.swap(spare);
+  }
+  for (size_t i = 0; i < v.size(); ++i) v[i] = int32_t(keys[i] ^ 0x80000000u);
+}
+
 double Entropy(const int32_t* values, size_t count) {
   // Zero-order entropy from the count of each value, summed in increasing
   // value order (so the figure, and every choice made from it, is the same
@@ -139,7 +160,7 @@ double Entropy(const int32_t* values, size_t count) {
   if (count > 0) span = int64_t(std::min(max, kRange)) - int64_t(std::max(min, -kRange));
   if (span > 4 * int64_t(count) + 64) {
     sorted.assign(begin, end);
-    std::sort(sorted.begin(), sorted.end());
+    RadixSort(sorted);
     add_sorted(sorted);
     return bits + 16.0 * double(symbols);  // a rough price for the symbol table
   }
