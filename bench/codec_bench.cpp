@@ -106,6 +106,18 @@ void BM_EncodeMotion(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeMotion)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// The default encode (mpca-enc without options): the motion encoder and the
+// single-pass one side by side, the smaller file kept. Issue 12 bounds it
+// at twice BM_EncodePca/50.
+void BM_EncodeDefault(benchmark::State& state) {
+  mpca::EncodeOptions o;
+  o.target_error = double(state.range(0)) / 100.0;
+  size_t bytes = 0;
+  for (auto _ : state) bytes = mpca::Encode(Input(), o).bytes.size();
+  state.counters["bytes"] = double(bytes);
+}
+BENCHMARK(BM_EncodeDefault)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
 // The benchmark file, opened; decoder is null (and the state skipped) if
 // it does not open.
 struct OpenFile {

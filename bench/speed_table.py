@@ -28,6 +28,7 @@ ROWS = [
     ("BM_EncodePca/10", "single-pass PCA encode, 0.1 % KG"),
     ("BM_MotionAnalysis", "motion analysis and decomposition"),
     ("BM_EncodeMotion/50", "motion encode, 0.5 % KG"),
+    ("BM_EncodeDefault/50", "default encode (motion and single pass side by side), 0.5 % KG"),
     ("BM_DecoderCreate/0", "open the default file (mpca_decoder_create)"),
     ("BM_DecoderCreate/1", "open the same input's file without mesh prediction and rANS (the 2.0 layout of v0.3.0)"),
     ("BM_DecodeFrame", "decode one frame"),
@@ -45,6 +46,7 @@ ROWS = [
 RATIOS = [
     ("BM_MotionAnalysis", "BM_EncodePca/50", "motion analysis / single-pass encode"),
     ("BM_EncodeMotion/50", "BM_EncodePca/50", "motion encode / single-pass encode"),
+    ("BM_EncodeDefault/50", "BM_EncodePca/50", "default encode / single-pass encode (issue 12: at most 2)"),
     ("BM_DecodeFrame", "BM_RooflineEigenProduct", "decode frame / Eigen product"),
     ("BM_DecoderCreate/0", "BM_DecoderCreate/1", "open with the coding tools / open without (issue 14: at most 2)"),
     ("BM_DecodeTimeWithNormals/0", "BM_DecodeFrame", "fractional time / one frame"),
