@@ -10,6 +10,7 @@
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_clip_grams.h"
+#include "codec/enc/enc_pca.h"
 #include "codec/enc/enc_mesh_graph.h"
 #include "codec/enc/enc_segment.h"
 #include "codec/enc/enc_topology.h"
@@ -463,15 +464,9 @@ TEST(MotionCodec, MapTrialSolvesItsPcasInASketchAtNoCostInSize) {
   }
 }
 
-// A part whose own-map allocation takes more than half of its sketch is
-// solved again in full (SketchHolds): on the generated biped at 200 frames
-// and 0.5 % a few parts do (2 when written, counted over every
-// decomposition the trial runs on), most do not. Each redone part makes one
-// PCA more than the trial in full, and the file stays within 1 % of the
-// one made with every trial PCA in full.
 // A default encode's two sides share the clip's Grams (enc_clip_grams.h):
 // each side's file must be the one it makes alone, whichever side made the
-// Grams, and the second side must really take them (else the rest would
+// Grams, and the second side must really ask for them (else the rest would
 // pass with no sharing at all). 140 frames: the motion side's subspace, the
 // user of the shared Gram, starts at 128.
 TEST(MotionCodec, SharedGramsMakeTheFilesEachSideMakesAlone) {
@@ -481,22 +476,45 @@ TEST(MotionCodec, SharedGramsMakeTheFilesEachSideMakesAlone) {
   {
     enc::ClipGrams grams;  // the single pass first, as in most default encodes
     EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
-    const size_t made = grams.made();
+    const size_t made = grams.made(), asked = grams.requests();
     EXPECT_EQ(made, 2u);  // with and without affine alignment
     EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
     EXPECT_EQ(grams.made(), made) << "the motion side made its own Grams";
-    EXPECT_GE(grams.requests(), 2 * made) << "the motion side did not ask for the shared Grams";
+    EXPECT_GE(grams.requests() - asked, 2u) << "the motion side did not ask for the shared Grams";
   }
   {
     enc::ClipGrams grams;  // the motion side first (one thread, or a slow single pass)
     EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
-    const size_t made = grams.made();
+    const size_t made = grams.made(), asked = grams.requests();
     EXPECT_EQ(made, 2u);
     EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
     EXPECT_EQ(grams.made(), made) << "the single pass made its own Grams";
+    EXPECT_GE(grams.requests() - asked, 2u) << "the single pass did not ask for the shared Grams";
   }
 }
 
+// The default encode's bytes for one thread (the sides one after the
+// other, the motion side making the Grams) and for several (side by side,
+// the single pass usually first) on a clip where the shared Gram is used
+// (140 frames) and spans several row blocks (over 1365 vertices).
+TEST(MotionCodec, SharedGramsGiveTheSameFileForAnyThreadCount) {
+  const Animation a = corpus::GenerateCreature({48, 30, 140, 30.0});
+  ASSERT_GT(3 * a.vertex_count, uint32_t(enc::kRowBlock));
+  EncodeOptions o;
+  o.threads = 1;
+  const std::vector<uint8_t> one = Encode(a, o).bytes;
+  for (int threads : {2, 4}) {
+    o.threads = threads;
+    EXPECT_TRUE(Encode(a, o).bytes == one) << threads << " threads";
+  }
+}
+
+// A part whose own-map allocation takes more than half of its sketch is
+// solved again in full (SketchHolds): on the generated biped at 200 frames
+// and 0.5 % a few parts do (2 when written, counted over every
+// decomposition the trial runs on), most do not. Each redone part makes one
+// PCA more than the trial in full, and the file stays within 1 % of the
+// one made with every trial PCA in full.
 TEST(MotionCodec, MapTrialSolvesAgainInFullWhereTheSketchIsTooNarrow) {
   const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {48, 200, 30});
   struct Trial {

@@ -10,6 +10,7 @@
 
 #include "codec/enc/enc_clip_grams.h"
 #include "codec/enc/enc_pca.h"
+#include "codec/enc/enc_quantize.h"
 
 #include <atomic>
 #include <chrono>
@@ -242,48 +243,47 @@ TEST(SketchedSubspace, DeterministicAndRefusedWhereItSavesNothing) {
   EXPECT_FALSE(enc::SketchedTimeSubspace(Data(300, 400, false).topRows(12), 20, &s));  // fewer rows than width
 }
 
-// The single pass's Gram (frames less a quantized mean) and the motion
+// The single pass's Gram (frames less their quantized mean) and the motion
 // side's (frames less their exact mean) from one product, against those
 // products formed directly: rows far from the origin, so that a derivation
-// which cancelled large terms would show. Several row blocks (kRowBlock
-// rows each, the last one short), made from the shifted frames and from
-// the frames less the same values block by block: the same bits.
-TEST(FrameGrams, BothGramsMatchTheDirectProductsWhicheverWayTheRowsCome) {
-  const Eigen::Index rows = 2 * enc::kRowBlock + 301;
-  Eigen::MatrixXd y = Data(rows, 40, false);
+// which cancelled large terms would show. 130 frames (the motion side uses
+// it from 128) over several row blocks, the last one short. Made the two
+// ways the encoder makes them, from the single pass's frames (RemoveMean)
+// and from the motion side's (QuantizedRowMeans, block by block): the same
+// bits, and FrameGram's (the single pass alone) too.
+TEST(FrameGrams, BothGramsMatchTheDirectProductsAndEitherMaker) {
+  const Eigen::Index rows = 2 * enc::kRowBlock + 303, m = 130;
+  Eigen::MatrixXd y = Data(rows, m, false);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> offset(-1000, 1000);
   for (Eigen::Index r = 0; r < rows; ++r) y.row(r).array() += offset(rng);
-  // Less a "quantized" mean: each row's mean rounded to a step of 0.01.
-  Eigen::VectorXd q(rows);
-  for (Eigen::Index r = 0; r < rows; ++r) q(r) = std::round(y.row(r).mean() / 0.01) * 0.01;
+  const double budget = 1e-3 * y.squaredNorm() / double(m);
   Eigen::MatrixXd shifted = y;
-  shifted.colwise() -= q;
+  enc::RemoveMean(shifted, budget, 0);  // the single pass's frames
+  const Eigen::VectorXd q = enc::QuantizedRowMeans(y, budget, 0, nullptr);
+  EXPECT_GT((shifted - (y.colwise() - y.rowwise().mean())).cwiseAbs().maxCoeff(), 0.0) << "no visible shift";
   Eigen::MatrixXd centred = y;
   centred.colwise() -= centred.rowwise().mean();
   const Eigen::MatrixXd direct_shifted = shifted.transpose() * shifted, direct_centred = centred.transpose() * centred;
-  const enc::FrameGrams from_shifted = enc::GramsOfShiftedFrames(shifted, nullptr);
-  const enc::FrameGrams from_blocks = enc::GramsOfShiftedFrames(y, &q);
+  const enc::FrameGrams single_pass = enc::GramsOfShiftedFrames(shifted, nullptr);
+  const enc::FrameGrams motion_side = enc::GramsOfShiftedFrames(y, &q);
   auto worst = [](const Eigen::MatrixXd& lower, const Eigen::MatrixXd& full) {
     double w = 0;
     for (Eigen::Index j = 0; j < full.cols(); ++j)
       for (Eigen::Index i = j; i < full.rows(); ++i) w = std::max(w, std::abs(lower(i, j) - full(i, j)));
     return w / full.cwiseAbs().maxCoeff();
   };
-  EXPECT_LT(worst(from_shifted.shifted, direct_shifted), 1e-12);
-  EXPECT_LT(worst(from_shifted.centred, direct_centred), 1e-10);
-  // The shift is visible: the two Grams are not the same matrix.
-  EXPECT_GT(worst(from_shifted.shifted, direct_centred), 1e-6);
+  EXPECT_LT(worst(single_pass.shifted, direct_shifted), 1e-12);
+  EXPECT_LT(worst(single_pass.centred, direct_centred), 1e-10);
   auto lower = [](const Eigen::MatrixXd& g) -> Eigen::MatrixXd { return g.triangularView<Eigen::Lower>(); };
-  EXPECT_TRUE(lower(from_blocks.shifted) == lower(from_shifted.shifted));
-  EXPECT_TRUE(lower(from_blocks.centred) == lower(from_shifted.centred));
-  // FrameGram, the single pass's own when nothing is shared, is the same bits.
-  EXPECT_TRUE(lower(enc::FrameGram(shifted)) == lower(from_shifted.shifted));
+  EXPECT_TRUE(lower(motion_side.shifted) == lower(single_pass.shifted));
+  EXPECT_TRUE(lower(motion_side.centred) == lower(single_pass.centred));
+  EXPECT_TRUE(lower(enc::FrameGram(shifted)) == lower(single_pass.shifted));
 }
 
 // ClipGrams makes each key's Grams once, whoever asks first; a caller that
-// asks while they are in the making waits for them; a failure reaches
-// every caller of that key.
+// asks while they are in the making waits for them. A failed making is
+// not kept: its caller gets the exception, the next caller makes them.
 TEST(ClipGramsTest, EachKeyIsMadeOnceAndSharedAcrossThreads) {
   enc::ClipGrams grams;
   std::atomic<int> makes{0};
@@ -295,19 +295,21 @@ TEST(ClipGramsTest, EachKeyIsMadeOnceAndSharedAcrossThreads) {
     return g;
   };
   enc::ClipGrams::Grams first, second;
-  std::thread t([&] { first = grams.Get(true, 0.25, make); });
+  std::thread t([&] { first = grams.Get(true, 0.25, 6, 2, make); });
   std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  second = grams.Get(true, 0.25, make);
+  second = grams.Get(true, 0.25, 6, 2, make);
   t.join();
   EXPECT_EQ(makes.load(), 1);
   EXPECT_EQ(first.get(), second.get());
-  EXPECT_NE(grams.Get(false, 0.25, make).get(), first.get());  // another alignment
-  EXPECT_NE(grams.Get(true, 0.125, make).get(), first.get());  // another budget
+  EXPECT_NE(grams.Get(false, 0.25, 6, 2, make).get(), first.get());  // another alignment
+  EXPECT_NE(grams.Get(true, 0.125, 6, 2, make).get(), first.get());  // another budget
   EXPECT_EQ(makes.load(), 3);
   EXPECT_EQ(grams.requests(), 4u);
   EXPECT_EQ(grams.made(), 3u);
+  EXPECT_THROW(grams.Get(true, 0.25, 9, 2, make), std::logic_error);  // the same key, other frames
   auto fail = []() -> enc::FrameGrams { throw std::runtime_error("no memory"); };
-  EXPECT_THROW(grams.Get(false, 1.0, fail), std::runtime_error);
-  EXPECT_THROW(grams.Get(false, 1.0, make), std::runtime_error);  // the key's failure stands
+  EXPECT_THROW(grams.Get(false, 1.0, 6, 2, fail), std::runtime_error);
+  EXPECT_EQ(grams.made(), 3u);
+  EXPECT_NE(grams.Get(false, 1.0, 6, 2, make), nullptr);  // made by the next caller
+  EXPECT_EQ(makes.load(), 4);
 }
-

@@ -1,12 +1,14 @@
 #include "codec/enc/enc_clip_grams.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace mpca::enc {
 
-ClipGrams::Grams ClipGrams::Get(bool aligned, double budget, const std::function<FrameGrams()>& make) {
+ClipGrams::Grams ClipGrams::Get(bool aligned, double budget, int64_t rows, int64_t frames,
+                                const std::function<FrameGrams()>& make) {
   std::shared_future<Grams> pending;
-  std::promise<Grams> made;
+  std::promise<Grams> promise;
   bool maker = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -14,20 +16,33 @@ ClipGrams::Grams ClipGrams::Get(bool aligned, double budget, const std::function
     auto it = std::find_if(entries_.begin(), entries_.end(),
                            [&](const Entry& e) { return e.aligned == aligned && e.budget == budget; });
     if (it != entries_.end()) {
+      if (it->rows != rows || it->frames != frames)
+        throw std::logic_error("ClipGrams: one key asked for with frames of two sizes");
       pending = it->grams;
     } else {
-      pending = made.get_future().share();
-      entries_.push_back({aligned, budget, pending});
+      pending = promise.get_future().share();
+      entries_.push_back({aligned, budget, rows, frames, pending});
       maker = true;
     }
   }
-  // Made outside the lock: the other alignment's Grams may be in the making.
-  if (maker) {
+  if (!maker) {
     try {
-      made.set_value(std::make_shared<const FrameGrams>(make()));
+      return pending.get();
     } catch (...) {
-      made.set_exception(std::current_exception());
+      return std::make_shared<const FrameGrams>(make());  // its maker failed (memory): try alone
     }
+  }
+  // Made outside the lock: the other alignment's Grams may be in the making.
+  try {
+    promise.set_value(std::make_shared<const FrameGrams>(make()));
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      entries_.erase(std::find_if(entries_.begin(), entries_.end(),
+                                  [&](const Entry& e) { return e.aligned == aligned && e.budget == budget; }));
+    }
+    promise.set_exception(std::current_exception());  // for any caller already waiting
+    throw;
   }
   return pending.get();
 }

@@ -7,10 +7,11 @@
 // Both come from one product (GramsOfShiftedFrames). Whichever side asks
 // first makes them, from the single pass's frames (the motion side forms
 // those a block at a time from its own); a side that asks while they are
-// in the making waits. The values are the same whoever makes them, so the
-// files do not depend on the order.
+// in the making waits. The values are the same bits whoever makes them,
+// so each side's file does not depend on which side made them, on the
+// order, or on the thread count.
 #pragma once
-#include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <future>
 #include <memory>
@@ -26,14 +27,17 @@ class ClipGrams {
  public:
   using Grams = std::shared_ptr<const FrameGrams>;
 
-  // The Grams of the frames Prepare makes with `aligned` at `budget` (a
-  // function of the input, the alignment and the budget), made by `make`
-  // on the first call for that key. An exception from `make` reaches
-  // every caller.
-  Grams Get(bool aligned, double budget, const std::function<FrameGrams()>& make);
+  // The Grams of the frames Prepare makes of this encode's clip with
+  // `aligned` at `budget`, with no noise step and no similarity maps (what
+  // both sides prepare: a function of the clip, the alignment and the
+  // budget), `rows` x `frames` of them; made by `make` on the first call
+  // for that key. A key asked for with other dimensions is a logic_error.
+  // Where `make` fails, its caller gets the exception and the key is not
+  // kept; a caller that was waiting on it makes its own.
+  Grams Get(bool aligned, double budget, int64_t rows, int64_t frames, const std::function<FrameGrams()>& make);
 
-  // Calls of Get so far, and how many of them made their Grams (the others
-  // took Grams made by an earlier call): what a test checks sharing by.
+  // Calls of Get so far, and the Grams made and kept: how a test sees that
+  // the second side took the first side's.
   size_t requests() const;
   size_t made() const;
 
@@ -41,6 +45,7 @@ class ClipGrams {
   struct Entry {
     bool aligned;
     double budget;
+    int64_t rows, frames;
     std::shared_future<Grams> grams;
   };
   mutable std::mutex mutex_;
@@ -54,8 +59,7 @@ namespace mpca {
 
 // EncodePca and EncodeMotion with the clip's Grams shared with the other
 // side of the same encode (Encode passes one ClipGrams to both); null:
-// made alone, as the public functions do. The files are the same either
-// way.
+// made alone, the same way, as the public functions do.
 EncodeResult EncodePcaSharing(const Animation& animation, const EncodeOptions& options, enc::ClipGrams* grams);
 EncodeResult EncodeMotionSharing(const Animation& animation, const EncodeOptions& options, enc::ClipGrams* grams);
 

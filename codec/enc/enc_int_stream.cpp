@@ -16,6 +16,34 @@ namespace {
 
 uint32_t Zigzag(int32_t v) { return (uint32_t(v) << 1) ^ uint32_t(v >> 31); }
 
+// Per-thread scratch is kept between calls only up to this many values
+// (16 MiB of int32): a large clip's largest arrays would otherwise stay
+// allocated on the caller's thread after its encode returns.
+constexpr size_t kKeptScratch = size_t(1) << 22;
+
+void TrimScratch(std::vector<int32_t>* v) {
+  if (v->capacity() > kKeptScratch) std::vector<int32_t>().swap(*v);
+}
+
+// Residuals of predictor 1 (delta) or 2 (linear) into `out` (resized), in
+// run order, wrapping as the decoder does (spec section 3).
+void TimeResiduals(const QuantizedArray& a, uint8_t predictor, std::vector<int32_t>* out) {
+  out->resize(a.values.size());
+  int32_t* r = out->data();
+  for (uint32_t run = 0; run < a.runs; ++run) {
+    const int32_t* values = a.values.data() + size_t(run) * a.run_length;
+    int32_t* residuals = r + size_t(run) * a.run_length;
+    uint32_t previous = 0, before = 0;  // wraps as the decoder does
+    for (uint32_t i = 0; i < a.run_length; ++i) {
+      uint32_t prediction = previous;
+      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
+      residuals[i] = int32_t(uint32_t(values[i]) - prediction);
+      before = previous;
+      previous = uint32_t(values[i]);
+    }
+  }
+}
+
 std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const MeshElements* mesh = nullptr) {
   if (predictor == format::kPredictNone) return a.values;
   std::vector<int32_t> r(a.values.size());
@@ -33,41 +61,8 @@ std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const
     }
     return r;
   }
-  for (uint32_t run = 0; run < a.runs; ++run) {
-    uint32_t previous = 0, before = 0;  // wraps as the decoder does
-    for (uint32_t i = 0; i < a.run_length; ++i) {
-      size_t k = size_t(run) * a.run_length + i;
-      uint32_t prediction = previous;
-      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
-      r[k] = int32_t(uint32_t(a.values[k]) - prediction);
-      before = previous;
-      previous = uint32_t(a.values[k]);
-    }
-  }
+  TimeResiduals(a, predictor, &r);
   return r;
-}
-
-// Residuals of predictor 0, 1 or 2 into `out` (resized), as Residuals
-// makes them: the estimate's path, which reuses one buffer per thread.
-void TimeResiduals(const QuantizedArray& a, uint8_t predictor, std::vector<int32_t>* out) {
-  out->resize(a.values.size());
-  int32_t* r = out->data();
-  for (uint32_t run = 0; run < a.runs; ++run) {
-    const int32_t* values = a.values.data() + size_t(run) * a.run_length;
-    int32_t* residuals = r + size_t(run) * a.run_length;
-    if (predictor == format::kPredictNone) {
-      std::copy(values, values + a.run_length, residuals);
-      continue;
-    }
-    uint32_t previous = 0, before = 0;  // wraps as the decoder does
-    for (uint32_t i = 0; i < a.run_length; ++i) {
-      uint32_t prediction = previous;
-      if (predictor == format::kPredictLinear && i >= 2) prediction = 2 * previous - before;
-      residuals[i] = int32_t(uint32_t(values[i]) - prediction);
-      before = previous;
-      previous = uint32_t(values[i]);
-    }
-  }
 }
 
 std::vector<uint8_t> Pack(const std::vector<int32_t>& residuals, uint8_t* width_out, int level) {
@@ -190,6 +185,8 @@ double Entropy(const int32_t* values, size_t count) {
     count = 0;  // left clear for the next call
   }
   add_sorted(above);
+  TrimScratch(&below);
+  TrimScratch(&above);
   return bits + 16.0 * double(symbols);  // a rough price for the symbol table
 }
 
@@ -324,6 +321,7 @@ double EstimateBits(const QuantizedArray& a) {
     TimeResiduals(a, predictor, &residuals);
     bits = std::min(bits, Entropy(residuals.data(), residuals.size()));
   }
+  TrimScratch(&residuals);
   return bits;
 }
 

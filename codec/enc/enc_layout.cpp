@@ -1,10 +1,9 @@
 #include "codec/enc/enc_layout.h"
 
-#include "codec/enc/enc_clip_grams.h"
-
 #include <algorithm>
 #include <stdexcept>
 
+#include "codec/enc/enc_clip_grams.h"
 #include "codec/enc/enc_memory.h"
 #include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_quantize.h"
@@ -54,14 +53,14 @@ GlobalFrames MakeGlobalFrames(const Animation& a, bool aligned, double budget, c
   // files are the same alone or beside the single pass): from these frames
   // less the mean the single pass removes, a block at a time.
   ClipGrams alone;
-  if (!grams) grams = &alone;
+  ClipGrams& source = grams ? *grams : alone;
   const Eigen::MatrixXd& y = prepared->y;
   const FrameGramSource gram = [&]() -> std::shared_ptr<const Eigen::MatrixXd> {
-    const ClipGrams::Grams g = grams->Get(aligned, budget, [&] {
+    const ClipGrams::Grams shared = source.Get(aligned, budget, y.rows(), y.cols(), [&] {
       const Eigen::VectorXd mean = QuantizedRowMeans(y, budget, 0, nullptr);  // Prepare's, for the single pass
       return GramsOfShiftedFrames(y, &mean);
     });
-    return std::shared_ptr<const Eigen::MatrixXd>(g, &g->centred);
+    return std::shared_ptr<const Eigen::MatrixXd>(shared, &shared->centred);
   };
   if (o.part_pca_subspace &&
       DominantTimeSubspace(prepared->y, kSubspaceShare * budget / prepared->amplification, subspace.get(), gram))

@@ -274,7 +274,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // check) met the other's at random: 1.40 to 1.57 GB on the stand-in
   // against issue 12's 1.5 GB.
   // Both sides form a Gram of the clip's frames under each alignment: made
-  // once for both (the same files as each side alone).
+  // once for both (each side's file is the same whichever side makes them).
   ClipGrams clip_grams;
   ClipGrams* grams = &clip_grams;
   if (o.threads == 1 || OneCopyAtATime(a, o)) {

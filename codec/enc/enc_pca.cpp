@@ -251,6 +251,8 @@ bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* 
   // centred copy of the whole 3N x M matrix would double the encoder's
   // peak memory on long windows of large meshes.
   const std::shared_ptr<const Eigen::MatrixXd> given = gram ? gram() : nullptr;
+  if (given && (given->rows() != m || given->cols() != m))
+    throw std::logic_error("DominantTimeSubspace: the Gram does not match the frames");
   const GramPca pca = given ? PcaOfGram(*given, /*by_frames=*/true, nullptr, int(m / 2))
                             : BlockedGramPca(
                                   y.rows(), m,

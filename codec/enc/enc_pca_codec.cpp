@@ -95,8 +95,9 @@ SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, do
   } else if (grams) {
     // Shared with the motion side's global frames (enc_clip_grams.h),
     // FrameGram's bits whichever side makes it.
-    const enc::ClipGrams::Grams g = grams->Get(aligned, budget, [&y] { return enc::GramsOfShiftedFrames(y, nullptr); });
-    plan.pca = enc::PcaOfFrameGram(g->shifted, y);
+    const enc::ClipGrams::Grams shared =
+        grams->Get(aligned, budget, y.rows(), y.cols(), [&y] { return enc::GramsOfShiftedFrames(y, nullptr); });
+    plan.pca = enc::PcaOfFrameGram(shared->shifted, y);
   } else {
     plan.pca = enc::PcaOfFrameGram(enc::FrameGram(y), y);
   }
@@ -197,7 +198,8 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
         } catch (const Error&) {
           break;  // finer maps turn singular: what was found stands
         }
-        plan.pca = enc::ComputeGramPca(plan.prepared.y);
+        const Eigen::MatrixXd& y = plan.prepared.y;  // as Plan solves it, not shared (another budget)
+        plan.pca = y.cols() > y.rows() ? enc::ComputeGramPca(y) : enc::PcaOfFrameGram(enc::FrameGram(y), y);
         u_k = -1;
         k = std::min(k, plan.pca.rank);
       } else if (!o.bases && k < plan.pca.rank && (truncation > 0.25 * budget || measured > budget)) {
