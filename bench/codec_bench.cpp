@@ -97,25 +97,24 @@ void BM_MotionAnalysis(benchmark::State& state) {
 }
 BENCHMARK(BM_MotionAnalysis)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-void BM_EncodeMotion(benchmark::State& state) {
+// An encode at the benchmark's target (range 0, in hundredths of a percent
+// KG), default options otherwise, with the file's size as a counter.
+void EncodeAtTarget(benchmark::State& state, mpca::EncodeResult (*encode)(const mpca::Animation&, const mpca::EncodeOptions&)) {
   mpca::EncodeOptions o;
   o.target_error = double(state.range(0)) / 100.0;
   size_t bytes = 0;
-  for (auto _ : state) bytes = mpca::EncodeMotion(Input(), o).bytes.size();
+  for (auto _ : state) bytes = encode(Input(), o).bytes.size();
   state.counters["bytes"] = double(bytes);
 }
+
+// The motion encoder alone.
+void BM_EncodeMotion(benchmark::State& state) { EncodeAtTarget(state, mpca::EncodeMotion); }
 BENCHMARK(BM_EncodeMotion)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The default encode (mpca-enc without options): the motion encoder and the
 // single-pass one side by side, the smaller file kept. Issue 12 bounds it
 // at twice BM_EncodePca/50.
-void BM_EncodeDefault(benchmark::State& state) {
-  mpca::EncodeOptions o;
-  o.target_error = double(state.range(0)) / 100.0;
-  size_t bytes = 0;
-  for (auto _ : state) bytes = mpca::Encode(Input(), o).bytes.size();
-  state.counters["bytes"] = double(bytes);
-}
+void BM_EncodeDefault(benchmark::State& state) { EncodeAtTarget(state, mpca::Encode); }
 BENCHMARK(BM_EncodeDefault)->Arg(50)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The benchmark file, opened; decoder is null (and the state skipped) if

@@ -275,12 +275,11 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // against issue 12's 1.5 GB.
   // Both sides form a Gram of the clip's frames under each alignment: made
   // once for both (each side's file is the same whichever side makes them).
-  ClipGrams clip_grams;
-  ClipGrams* grams = &clip_grams;
+  ClipGrams grams;
   if (o.threads == 1 || OneCopyAtATime(a, o)) {
-    results[0] = EncodeMotionSharing(a, o, grams);
+    results[0] = EncodeMotionSharing(a, o, &grams);
     if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
-    results[1] = EncodePcaSharing(a, o, grams);
+    results[1] = EncodePcaSharing(a, o, &grams);
   } else {
     // Both sides keep the thread count: single pass finishes first and the
     // motion side then needs every core (while both are busy, each side's
@@ -297,7 +296,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
         o.progress(s);
       };
     ParallelFor(2, threads, [&](size_t i) {
-      results[i] = i == 0 ? EncodeMotionSharing(a, side, grams) : EncodePcaSharing(a, side, grams);
+      results[i] = i == 0 ? EncodeMotionSharing(a, side, &grams) : EncodePcaSharing(a, side, &grams);
     });
   }
   return enc::BetterResult(results[0], results[1]) ? results[0] : results[1];

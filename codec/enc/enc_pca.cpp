@@ -250,17 +250,14 @@ bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* 
   // The PCA of the row-centred frames, a block of rows at a time: a
   // centred copy of the whole 3N x M matrix would double the encoder's
   // peak memory on long windows of large meshes.
-  const std::shared_ptr<const Eigen::MatrixXd> given = gram ? gram() : nullptr;
-  if (given && (given->rows() != m || given->cols() != m))
+  std::shared_ptr<const Eigen::MatrixXd> given = gram ? gram() : nullptr;
+  if (!given) {  // made here the encoder's way, y less its exact means
+    const Eigen::VectorXd mean = y.rowwise().mean();
+    given = std::make_shared<const Eigen::MatrixXd>(GramsOfShiftedFrames(y, &mean).centred);
+  }
+  if (given->rows() != m || given->cols() != m)
     throw std::logic_error("DominantTimeSubspace: the Gram does not match the frames");
-  const GramPca pca = given ? PcaOfGram(*given, /*by_frames=*/true, nullptr, int(m / 2))
-                            : BlockedGramPca(
-                                  y.rows(), m,
-                                  [&y](Eigen::Index first, Eigen::Index count, Eigen::MatrixXd* block) {
-                                    *block = y.middleRows(first, count);
-                                    block->colwise() -= block->rowwise().mean();
-                                  },
-                                  int(m / 2));
+  const GramPca pca = PcaOfGram(*given, /*by_frames=*/true, nullptr, int(m / 2));
   Eigen::Index j = pca.energy.size();
   double tail = 0;
   while (j > 0 && tail + std::max(0.0, pca.energy(j - 1)) <= floor) tail += std::max(0.0, pca.energy(--j));

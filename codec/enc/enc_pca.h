@@ -82,8 +82,8 @@ struct TimeSubspace {
 // or there are too few frames to gain from it.
 // `gram`, when given, returns the Gram over frames of y's rows less their
 // exact means (lower triangle; made elsewhere, e.g. GramsOfShiftedFrames),
-// called only where the subspace is tried; else it is formed here, a block
-// of rows at a time.
+// called only where the subspace is tried; else it is made here the same
+// way (GramsOfShiftedFrames, y less its exact means).
 using FrameGramSource = std::function<std::shared_ptr<const Eigen::MatrixXd>()>;
 bool DominantTimeSubspace(const Eigen::MatrixXd& y, double floor, TimeSubspace* out,
                           const FrameGramSource& gram = nullptr);

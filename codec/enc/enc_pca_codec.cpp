@@ -83,6 +83,13 @@ struct SinglePassPlan {
   double estimated_bits = 0;
 };
 
+// The single pass's PCA of its own frames: over frames from FrameGram (the
+// bits of the Gram a default encode shares with the motion side), over
+// coordinates where those are fewer than the frames.
+enc::GramPca SinglePassPca(const Eigen::MatrixXd& y) {
+  return y.cols() > y.rows() ? enc::ComputeGramPca(y) : enc::PcaOfFrameGram(enc::FrameGram(y), y);
+}
+
 SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, double budget,
                     enc::ClipGrams* grams) {
   const uint32_t n = a.vertex_count, m = a.frame_count;
@@ -90,16 +97,14 @@ SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, do
   plan.aligned = aligned;
   plan.prepared = Prepare(a, aligned, budget, true, 0, false, o.threads);
   const Eigen::MatrixXd& y = plan.prepared.y;
-  if (y.cols() > y.rows()) {
-    plan.pca = enc::ComputeGramPca(y);  // fewer coordinates than frames: the Gram over coordinates
-  } else if (grams) {
+  if (grams && y.cols() <= y.rows()) {
     // Shared with the motion side's global frames (enc_clip_grams.h),
     // FrameGram's bits whichever side makes it.
     const enc::ClipGrams::Grams shared =
         grams->Get(aligned, budget, y.rows(), y.cols(), [&y] { return enc::GramsOfShiftedFrames(y, nullptr); });
     plan.pca = enc::PcaOfFrameGram(shared->shifted, y);
   } else {
-    plan.pca = enc::PcaOfFrameGram(enc::FrameGram(y), y);
+    plan.pca = SinglePassPca(y);
   }
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
@@ -198,8 +203,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
         } catch (const Error&) {
           break;  // finer maps turn singular: what was found stands
         }
-        const Eigen::MatrixXd& y = plan.prepared.y;  // as Plan solves it, not shared (another budget)
-        plan.pca = y.cols() > y.rows() ? enc::ComputeGramPca(y) : enc::PcaOfFrameGram(enc::FrameGram(y), y);
+        plan.pca = SinglePassPca(plan.prepared.y);  // not shared: another budget
         u_k = -1;
         k = std::min(k, plan.pca.rank);
       } else if (!o.bases && k < plan.pca.rank && (truncation > 0.25 * budget || measured > budget)) {
