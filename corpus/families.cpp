@@ -290,6 +290,26 @@ Animation RigidPieces(const FamilyOptions& o) {
   return a;
 }
 
+// The rigid pieces carried by one frame that travels and turns, as a
+// character crossing a scene (chickenCrossing): each part's own maps hold
+// the carrier's motion, which the parts share.
+Animation Crossing(const FamilyOptions& o) {
+  Animation a = RigidPieces(o);
+  a.source = "generated:crossing";
+  const uint32_t n = a.vertex_count;
+  for (uint32_t f = 0; f < o.frames; ++f) {
+    const double t = f / o.fps, angle = 0.6 * t, c = std::cos(angle), s = std::sin(angle);
+    for (uint32_t v = 0; v < n; ++v) {
+      float* p = &a.positions[(size_t(f) * n + v) * 3];
+      const double x = p[0], z = p[2];
+      p[0] = float(c * x + s * z + 2.4 * t);
+      p[1] += float(0.2 * std::sin(9.0 * t));
+      p[2] = float(-s * x + c * z + 0.9 * t * std::sin(3.0 * t));
+    }
+  }
+  return a;
+}
+
 // xorshift64* and Box-Muller: the same noise on every platform.
 struct Noise {
   uint64_t state = 0x9E3779B97F4A7C15ull;
@@ -328,7 +348,8 @@ Animation Still(const FamilyOptions& o, bool noisy) {
 const std::vector<Family>& AllFamilies() {
   static const std::vector<Family> all = {Family::kRigidPieces, Family::kBiped,    Family::kQuadruped,
                                           Family::kWaves,       Family::kFlag,     Family::kDrape,
-                                          Family::kSoftBody,    Family::kNoisyStill, Family::kNearStill};
+                                          Family::kSoftBody,    Family::kNoisyStill, Family::kNearStill,
+                                          Family::kCrossing};
   return all;
 }
 
@@ -343,6 +364,7 @@ std::string FamilyName(Family family) {
     case Family::kSoftBody: return "soft-body";
     case Family::kNoisyStill: return "noisy-still";
     case Family::kNearStill: return "near-still";
+    case Family::kCrossing: return "crossing";
   }
   return "?";
 }
@@ -367,6 +389,7 @@ Animation GenerateFamily(Family family, const FamilyOptions& o) {
     case Family::kSoftBody: return SoftBody(o);
     case Family::kNoisyStill: return Still(o, true);
     case Family::kNearStill: return Still(o, false);
+    case Family::kCrossing: return Crossing(o);
   }
   throw Error("unknown generated family");
 }

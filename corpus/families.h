@@ -22,6 +22,7 @@ enum class Family {
   kSoftBody,     // a sphere bouncing with squash, stretch and surface jiggle
   kNoisyStill,   // a still mesh with small independent noise on every vertex
   kNearStill,    // a mesh that barely moves (a slow, tiny sway)
+  kCrossing,     // the rigid pieces carried together along a path across the scene, turning (parts share motion)
 };
 
 struct FamilyOptions {
