@@ -7,8 +7,9 @@ file's bytes per chunk type (read from the file itself), and the file
 size with each coding tool switched off, so each tool's gain is measured
 rather than assumed. Tools: mesh prediction of means and bases
 (`--no-mesh-prediction`, version 4.0 files), rANS residual coding
-(`--no-rans`, version 5.0 files), and both off (the 1.0 and 2.0 files of
-v0.3.0).
+(`--no-rans`, version 5.0 files), map references in PALN
+(`--no-map-references`, version 6.0 files), and all off (the 1.0 and 2.0
+files of v0.3.0).
 
     python3 bench/coding_tools.py build            # needs build/mpca-enc
     python3 bench/coding_tools.py build --no-write # print only
@@ -28,7 +29,8 @@ from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
 
 TARGETS = ["0.5", "0.1"]
 TOOLS = [("mesh prediction", ["--no-mesh-prediction"]), ("rANS", ["--no-rans"]),
-         ("both", ["--no-mesh-prediction", "--no-rans"])]
+         ("map references", ["--no-map-references"]),
+         ("all", ["--no-mesh-prediction", "--no-rans", "--no-map-references"])]
 CHUNKS = ["TOPO", "ALGN", "PART", "MEAN", "BASE", "COEF", "PALN"]
 
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <set>
 #include <zstd.h>
@@ -159,9 +160,13 @@ TEST(MeshPredictor, AdjacencyIgnoresTriangleOrderAndFirstCorner) {
 struct ArrayUse {
   uint32_t chunk;
   uint8_t predictor, width;
+  uint32_t reference_source = 0;  // version 6 PALN entries: their map reference
 };
+uint16_t Major(const std::vector<uint8_t>& file) { return uint16_t(file[8] | file[9] << 8); }
+
 std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
   std::vector<ArrayUse> out;
+  const bool references = Major(file) >= 6;  // each PALN array behind six bytes (spec 4.9)
   for (const test::RawChunk& c : test::SplitChunks(file).chunks) {
     if (c.type != format::kChunkMean && c.type != format::kChunkBases && c.type != format::kChunkCoefficients &&
         c.type != format::kChunkAlignment && c.type != format::kChunkPartAlignment && c.type != format::kChunkParts)
@@ -169,6 +174,11 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
     format::ByteReader in(c.payload.data(), c.payload.size());
     if (c.type == format::kChunkParts) in.Take(size_t(in.U32()) * 9);  // part entries, then ids and weights
     while (in.remaining() > 0) {
+      uint32_t source = 0;
+      if (references && c.type == format::kChunkPartAlignment) {
+        source = in.U32();
+        in.U16();
+      }
       const uint32_t runs = in.U32();
       in.U32();
       in.Take(size_t(runs) * 4);
@@ -177,18 +187,18 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
       in.Take(in.U32());
       EXPECT_TRUE(in.ok());
       if (!in.ok()) break;
-      out.push_back({c.type, predictor, width});
+      out.push_back({c.type, predictor, width, source});
     }
   }
   return out;
 }
 
-uint16_t Major(const std::vector<uint8_t>& file) { return uint16_t(file[8] | file[9] << 8); }
 
 TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   // 1.0: predictors 0 and 1; 2.0: 0 to 2; 4.0: 0 to 2, and 3 in MEAN and
-  // BASE arrays only; 5.0: as 4.0, and width 8 in any array. Widths 0, 1,
-  // 2 and 4 everywhere. Files of every version the encoder writes.
+  // BASE arrays only; 5.0: as 4.0, and width 8 in any array; 6.0: as 5.0,
+  // and map references in PALN. Widths 0, 1, 2 and 4 everywhere. Files of
+  // every version the encoder writes.
   std::vector<std::vector<uint8_t>> files;
   for (corpus::Family f : {corpus::Family::kWaves, corpus::Family::kFlag, corpus::Family::kBiped}) {
     const Animation a = corpus::GenerateFamily(f, {16, 40, 30.0});
@@ -205,30 +215,36 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   // A creature whose trial once took width 8 on its bases where the final
   // zstd level then won: it was labelled 4.0 with no array needing it.
   files.push_back(EncodeMotion(corpus::GenerateCreature({40, 16, 60, 30.0}), EncodeOptions()).bytes);
+  files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), EncodeOptions()).bytes);  // 6.0
   std::set<uint16_t> majors;
   int mesh_arrays = 0, rans_arrays = 0;
   for (const auto& file : files) {
     const uint16_t major = Major(file);
     majors.insert(major);
-    int uses = 0, coded = 0;
+    int uses = 0, coded = 0, referenced = 0;
     for (const ArrayUse& u : Arrays(file)) {
       const bool vertex_array = u.chunk == format::kChunkMean || u.chunk == format::kChunkBases;
-      const int allowed = major == 1 ? 1 : (major == 4 || major == 5) && vertex_array ? 3 : 2;
+      const int allowed = major == 1 ? 1 : major >= 4 && vertex_array ? 3 : 2;
       EXPECT_LE(int(u.predictor), allowed) << "version " << major;
       const bool width_ok = u.width == 0 || u.width == 1 || u.width == 2 || u.width == 4 ||
-                            (major == 5 && u.width == format::kWidthRans);
+                            (major >= 5 && u.width == format::kWidthRans);
       EXPECT_TRUE(width_ok) << "width " << int(u.width) << " in version " << major;
       uses += u.predictor == format::kPredictMesh ? 1 : 0;
       coded += u.width == format::kWidthRans ? 1 : 0;
+      referenced += u.reference_source != 0 ? 1 : 0;
     }
-    // A 5.0 file is written only where some array takes width 8; a 4.0
-    // file only where some array takes mesh prediction and none width 8.
+    // A 6.0 file is written only where some part's maps take a reference;
+    // a 5.0 file only where some array takes width 8 (and none a
+    // reference); a 4.0 file only where some array takes mesh prediction
+    // and none width 8.
+    EXPECT_LE(major, 6);
+    if (major == 6) EXPECT_GT(referenced, 0);
     if (major == 5) EXPECT_GT(coded, 0);
     if (major == 4) EXPECT_GT(uses, 0);
     mesh_arrays += uses;
     rans_arrays += coded;
   }
-  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5}));
+  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5, 6}));
   EXPECT_GT(mesh_arrays, 0);
   EXPECT_GT(rans_arrays, 0);
 }
@@ -522,6 +538,7 @@ TEST(CodingTools, MeshPredictionMakesCorpusFilesSmaller) {
   // which mesh prediction does not touch); the bar leaves room.
   EncodeOptions o;
   o.rans_coding = false;
+  o.map_references = false;
   ExpectSmallerWith(o, [](EncodeOptions* x) { x->mesh_prediction = false; }, 4, 0.95);
 }
 
@@ -532,7 +549,26 @@ TEST(CodingTools, RansMakesCorpusFilesSmaller) {
   // search's landing jitter.
   EncodeOptions o;
   o.target_error = 0.1;
+  o.map_references = false;
   ExpectSmallerWith(o, [](EncodeOptions* x) { x->rans_coding = false; }, 5, 0.98);
+}
+
+TEST(CodingTools, MapReferencesMakeChickenCrossingSmaller) {
+  MPCA_REQUIRE_CORPUS();
+  // Its 24 parts' maps all carry the walk across the road: 0.941 of the
+  // size without references at 0.1 % (bench/results.md "Coding tools"),
+  // the same frames (map_reference_test), a 6.0 file. The bar leaves room.
+  const Animation a = io::ReadAnimation(test::SharedCorpus() + "/chickenCrossing/chickenCrossing.pc2", {});
+  EncodeOptions o;
+  o.target_error = 0.1;
+  const EncodeResult with = Encode(a, o);
+  o.map_references = false;
+  const EncodeResult without = Encode(a, o);
+  ASSERT_TRUE(with.target_met && without.target_met);
+  EXPECT_EQ(Major(with.bytes), 6);
+  EXPECT_LE(double(with.bytes.size()), 0.96 * double(without.bytes.size()));
+  const Animation back = DecodeAnimation(with.bytes, "chickenCrossing");
+  EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, 0.1);
 }
 
 // What a user relies on when leaving the defaults alone: no file is larger
@@ -547,14 +583,16 @@ void ExpectNoLargerThanWithToolsOff(const Animation& a, const std::string& name)
   EncodeOptions o;
   const EncodeResult with = Encode(a, o);
   ASSERT_TRUE(with.target_met) << name;
-  EncodeOptions no_rans = o, no_mesh = o;
+  EncodeOptions no_rans = o, no_mesh = o, no_references = o;
   no_rans.rans_coding = false;
   no_mesh.mesh_prediction = false;
-  for (const EncodeOptions& off : {no_rans, no_mesh}) {
+  no_references.map_references = false;
+  for (const EncodeOptions& off : {no_rans, no_mesh, no_references}) {
     const EncodeResult without = Encode(a, off);
     ASSERT_TRUE(without.target_met) << name;
     EXPECT_LE(double(with.bytes.size()), 1.005 * double(without.bytes.size()))
-        << name << (off.rans_coding ? " without mesh prediction" : " without rANS");
+        << name << (!off.rans_coding ? " without rANS" : !off.mesh_prediction ? " without mesh prediction"
+                                                                              : " without map references");
   }
 }
 

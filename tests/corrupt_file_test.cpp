@@ -82,6 +82,8 @@ class EachFile : public ::testing::TestWithParam<const char*> {
 
 TEST_P(EachFile, EveryBitFlipIsRefusedWithCrcChecking) {
   const std::vector<uint8_t> file = File();
+  bool has_part_maps = false;
+  for (const test::RawChunk& c : test::SplitChunks(file).chunks) has_part_maps |= c.type == format::kChunkPartAlignment;
   size_t cases = 0;
   for (size_t i = 0; i < file.size(); ++i)
     for (int bit = 0; bit < 8; ++bit) {
@@ -93,8 +95,13 @@ TEST_P(EachFile, EveryBitFlipIsRefusedWithCrcChecking) {
       // newer minor version must decode.
       if (i == 10 || i == 11) continue;
       // A 4.0 file relabelled 5.0 is a valid 5.0 file: version 5 only adds
-      // width 8 to version 4 (spec section 2).
+      // width 8 to version 4 (spec section 2). So is a 4.0 or 5.0 file
+      // without PALN relabelled 6.0: version 6 changes only PALN.
       if (i == 8 && file[8] == 4 && bad[8] == 5) {
+        EXPECT_EQ(s, MPCA_OK);
+        continue;
+      }
+      if (i == 8 && (file[8] == 4 || file[8] == 5) && bad[8] == 6 && !has_part_maps) {
         EXPECT_EQ(s, MPCA_OK);
         continue;
       }
@@ -307,7 +314,8 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
                          ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca", "flag-v4.0.mpca",
-                                           "waves-parts-v4.0.mpca", "quadruped-r12f40-v5.0.mpca", "biped-r16f60-maps-v5.0.mpca"),
+                                           "waves-parts-v4.0.mpca", "quadruped-r12f40-v5.0.mpca", "biped-r16f60-maps-v5.0.mpca",
+                                           "crossing-r16f60-maps-v6.0.mpca"),
                          [](const auto& info) {
                            const std::string name = info.param;
                            const std::string v = name.substr(name.rfind("-v") + 2, 1);

@@ -184,8 +184,8 @@ TEST(MotionCodec, RoundTripMeetsTargetAndKeepsOrder) {
     EncodeResult r = EncodeMotion(a, o);
     ASSERT_EQ(r.method, Method::kMotion);
     ASSERT_GE(r.parts.size(), 2u);
-    // A parts file: version 2.0, or its 4.0 and 5.0 forms with the coding tools.
-    EXPECT_TRUE(r.bytes[8] == 2 || r.bytes[8] == 4 || r.bytes[8] == 5) << int(r.bytes[8]);
+    // A parts file: version 2.0, or its 4.0, 5.0 and 6.0 forms with the coding tools.
+    EXPECT_TRUE(r.bytes[8] == 2 || (r.bytes[8] >= 4 && r.bytes[8] <= 6)) << int(r.bytes[8]);
     Animation d = DecodeAnimation(r.bytes, "motion");
     EXPECT_LE(MeasureError(a, d.positions.data()).kg_percent, target);
     EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));
@@ -339,7 +339,7 @@ TEST_P(MotionCorpus, SmallerThanSinglePassPca) {
     mpca_info info;
     ASSERT_EQ(mpca_decoder_info(d, &info), MPCA_OK);
     mpca_decoder_destroy(d);
-    EXPECT_TRUE(info.version_major == 2 || info.version_major == 4 || info.version_major == 5);  // parts layouts
+    EXPECT_TRUE(info.version_major == 2 || info.version_major >= 4);  // parts layouts (2, 4, 5, 6)
     EXPECT_GE(info.part_count, 6u);
   }
   // Seams: vertices on part borders are no worse than the rest.

@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-rans", no_rans,
                "code residuals with zstd only, not rANS (default: rANS in every array where it is smaller, a version "
                "5.0 file)");
+  bool no_map_references = false;
+  app.add_flag("--no-map-references", no_map_references,
+               "motion: code every part's maps on their own, not from an earlier part's (default: from the earlier part "
+               "that predicts them best where PALN is smaller for it, a version 6.0 file)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
     options.part_pca_subspace = !exact_part_pca;
     options.mesh_prediction = !no_mesh_prediction;
     options.rans_coding = !no_rans;
+    options.map_references = !no_map_references;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

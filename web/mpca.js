@@ -1,5 +1,5 @@
 // mpca.js: an independent decoder of the mpca animated-mesh bitstream
-// (versions 1.0, 2.0, 3.0 and 4.0), written from spec/mpca_format.md alone.
+// (versions 1.0 to 6.0), written from spec/mpca_format.md alone.
 // ES module; runs in Node (>= 18) and in browsers. Dependencies: fzstd (zstd
 // frames) and a Draco decoder module (draco3d, or the one three.js ships).
 //
@@ -483,7 +483,11 @@ export function ransCodes(bytes, start, end, R, L, budget) {
 // Reads one quantized array of R runs of L values from reader r; returns the
 // dequantized values (Float32Array, run-major) charged to budget. `mesh`:
 // predictor 3 context ({lists: {offsets, entries}}) when allowed, else null.
-function readQuantized(r, R, L, budget, mesh, rans) {
+// `reference` (version 6 PALN, section 4.9): {values, steps, mask}, the
+// source part's integers and steps, whose runs in mask predict this array's.
+// `keep`: an object that receives this array's integers and steps (still
+// charged to budget; the caller releases 4·R·L bytes).
+function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = null) {
   const runs = r.u32();
   const runLength = r.u32();
   if (runs !== R || runLength !== L) fail(Status.MALFORMED, `quantized array is ${runs}x${runLength}, expected ${R}x${L}`);
@@ -608,6 +612,23 @@ function readQuantized(r, R, L, budget, mesh, rans) {
       }
     }
   }
+  if (reference) {
+    // P = floor(y * s' / s + 0.5) in binary64 (each operation correctly
+    // rounded, as the reference's), clamped to int32; 0 where s = 0.
+    for (let run = 0; run < R; run++) {
+      if (!((reference.mask >>> run) & 1)) continue;
+      const s = steps[run], sourceStep = reference.steps[run], b = run * L;
+      for (let j = 0; j < L; j++) {
+        let p = 0;
+        if (s > 0) {
+          p = Math.floor((reference.values[b + j] * sourceStep) / s + 0.5);
+          if (p < -2147483648) p = -2147483648;
+          else if (p > 2147483647) p = 2147483647;
+        }
+        values[b + j] = (values[b + j] + p) | 0;
+      }
+    }
+  }
   // Dequantize: f32(value) x step, a binary32 product (exact in binary64, then rounded).
   const out = budget.f32(count);
   for (let run = 0; run < R; run++) {
@@ -615,7 +636,12 @@ function readQuantized(r, R, L, budget, mesh, rans) {
     const b = run * L;
     for (let j = 0; j < L; j++) out[b + j] = Math.fround(values[b + j]) * s;
   }
-  budget.release(4 * count);
+  if (keep) {
+    keep.values = values;
+    keep.steps = steps;
+  } else {
+    budget.release(4 * count);
+  }
   return out;
 }
 
@@ -827,21 +853,22 @@ function similarityMap(q, out, at) {
 }
 
 // ---------------------------------------------------------------------------
-// Stream decoding: version 1, 2, 4, 5 streams (a whole file, or a window's stream).
+// Stream decoding: version 1, 2, 4, 5, 6 streams (a whole file, or a window's stream).
 
 // ctx: { bytes, view, budget, limits, draco, inner: null | {N, T, fps, M} , tris }
 function decodeModelStream(ctx, start, end, inner) {
   const { bytes, view, budget, limits } = ctx;
-  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 5);
+  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 6);
   if (inner && major === 3) fail(Status.MALFORMED, 'a version 3 stream inside a window');
   const chunks = walkChunks(bytes, start + 12, end, KNOWN_TYPES, null, null);
   const byType = new Map();
   for (const c of chunks) byType.set(c.type, c);
-  if (inner && (major === 4 || major === 5)) fail(Status.MALFORMED, `a version ${major} stream inside a window`);
+  if (inner && major >= 4) fail(Status.MALFORMED, `a version ${major} stream inside a window`);
   if (inner && (byType.has('TOPO') || byType.has('META'))) fail(Status.MALFORMED, 'TOPO or META inside a window');
   // Step 3: required chunks, then chunks the version does not allow.
-  const parts2 = major === 2 || major === 4 || major === 5;
-  const rans = major === 5; // width 8 in any array (section 3.1)
+  const parts2 = major === 2 || major >= 4;
+  const rans = major >= 5; // width 8 in any array (section 3.1)
+  const references = major >= 6; // PALN map references (section 4.9)
   ctx.rans = rans;
   const required = inner ? ['HEAD', 'MEAN', 'BASE', 'COEF'] : ['HEAD', 'TOPO', 'MEAN', 'BASE', 'COEF'];
   if (parts2) required.push('PART');
@@ -885,7 +912,7 @@ function decodeModelStream(ctx, start, end, inner) {
   }
   // Mesh prediction context (versions 4 and 5).
   let nb = null;
-  if (major === 4 || major === 5) {
+  if (major >= 4) {
     nb = ctx.neighbours || (ctx.neighbours = buildNeighbours(N, tris, budget));
   }
   const rMean = new Reader(bytes, view, byType.get('MEAN').start, byType.get('MEAN').end);
@@ -916,10 +943,32 @@ function decodeModelStream(ctx, start, end, inner) {
   if (!needPaln && pc) fail(Status.MALFORMED, 'PALN without a part that needs it');
   if (pc) {
     const r = new Reader(bytes, view, pc.start, pc.end);
-    for (const p of parts) {
+    const kept = new Array(parts.length).fill(null); // version 6: each aligned part's integers
+    for (let index = 0; index < parts.length; index++) {
+      const p = parts[index];
       if (!(p.flags & 1)) continue;
+      const R = p.flags & 2 ? 7 : 12;
+      let reference = null;
+      let keep = null;
+      if (references) {
+        const source = r.u32();
+        const mask = r.u16();
+        if (source === 0) {
+          if (mask !== 0) fail(Status.MALFORMED, 'a map reference mask without a source');
+        } else {
+          const from = source - 1;
+          if (from >= index) fail(Status.MALFORMED, 'a map reference to a part not before this one');
+          const f = parts[from].flags;
+          if (!(f & 1)) fail(Status.MALFORMED, 'a map reference to a part without its own maps');
+          if ((f & 2) !== (p.flags & 2)) fail(Status.MALFORMED, 'a map reference to maps of another kind');
+          if (mask === 0 || mask >>> R !== 0) fail(Status.MALFORMED, `map reference mask ${mask}`);
+          reference = { values: kept[from].values, steps: kept[from].steps, mask };
+        }
+        keep = {};
+        kept[index] = keep;
+      }
       if (p.flags & 2) {
-        const planar = readQuantized(r, 7, M, budget, null, rans);
+        const planar = readQuantized(r, 7, M, budget, null, rans, reference, keep);
         const maps = budget.f32(12 * M);
         const q = new Float64Array(7);
         for (let k = 0; k < M; k++) {
@@ -930,10 +979,11 @@ function decodeModelStream(ctx, start, end, inner) {
         budget.release(4 * planar.length);
         p.maps = maps;
       } else {
-        const planar = readQuantized(r, 12, M, budget, null, rans);
+        const planar = readQuantized(r, 12, M, budget, null, rans, reference, keep);
         p.maps = planarToFrameMajor(planar, 12, M, budget);
       }
     }
+    for (const k of kept) if (k) budget.release(4 * k.values.length);
     r.expectEnd('PALN');
   }
   for (const p of parts) if (!p.maps) p.maps = globalMaps;
@@ -1602,7 +1652,7 @@ export async function createDecoder(bytes, options = {}) {
 function openSync(bytes, limits, draco) {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const ctx = { bytes, view, limits, budget: new Budget(limits), draco, tris: null, neighbours: null };
-  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 5);
+  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 6);
   let head, tris, metadata, windowsInternal, aligned, K, partCount, method;
   if (major === 3) {
     const f = decodeWindowedFile(ctx);

@@ -7,6 +7,7 @@
 #define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
+#include "codec/common/map_reference.h"
 #include "codec/common/mesh_neighbours.h"
 #include "codec/dec/dec_rans.h"
 #include "format/format_shared.h"
@@ -70,10 +71,12 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
 }
 
 // Values from the residuals' zigzag codes (code(index) for element
-// index) by the array's predictor, times the run's step.
+// index) by the array's predictor, plus a referenced run's prediction,
+// times the run's step.
 template <class Code>
 mpca_status Reconstruct(uint32_t runs, uint32_t run_length, uint8_t predictor, const MeshLists* mesh,
-                        const float* step, Memory& memory, float* out, Code code) {
+                        const float* step, const RunReference* reference, const IntegerOutput* integers,
+                        Memory& memory, float* out, Code code) {
   if (predictor == format::kPredictMesh) {
     // A run's decoded integers, which later elements' predictions average.
     Scratch run_values{memory};
@@ -97,13 +100,16 @@ mpca_status Reconstruct(uint32_t runs, uint32_t run_length, uint8_t predictor, c
   for (uint32_t r = 0; r < runs; ++r) {
     // Wrapping arithmetic: a hostile stream cannot overflow.
     uint32_t previous = 0, before = 0;
+    const bool referenced = reference && (reference->mask >> r & 1u);
     for (uint32_t i = 0; i < run_length; ++i) {
       uint64_t index = uint64_t(r) * run_length + i;
       uint32_t value = uint32_t(Unzigzag(code(index)));
       if (predictor == format::kPredictDelta) value += previous;
       else if (predictor == format::kPredictLinear) value += i >= 2 ? 2 * previous - before : previous;
       before = previous;
-      previous = value;
+      previous = value;  // the time predictor runs over the stored values
+      if (referenced) value += uint32_t(MapReferencePrediction(reference->values[index], reference->steps[r], step[r]));
+      if (integers) integers->values[index] = int32_t(value);
       out[index] = float(int32_t(value)) * step[r];
     }
   }
@@ -118,7 +124,9 @@ mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t r
 }
 
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out, const MeshLists* mesh, bool rans) {
+                                 Memory& memory, float* out, const MeshLists* mesh, bool rans,
+                                 const RunReference* reference, const IntegerOutput* integers) {
+  if ((reference || integers) && mesh) return MPCA_ERROR_MALFORMED;  // only PALN arrays reference (a caller's error)
   Layout l;
   if (mpca_status s = ReadLayout(in, runs, run_length, {mesh != nullptr, rans}, &l); s != MPCA_OK) return s;
   const uint64_t count = uint64_t(runs) * run_length;
@@ -131,9 +139,12 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
     step[r] = step_in.F32();
     if (!std::isfinite(step[r]) || step[r] < 0) return MPCA_ERROR_MALFORMED;
   }
+  if (integers)
+    for (uint32_t r = 0; r < runs; ++r) integers->steps[r] = step[r];
   if (l.width == 0) {
-    for (uint64_t i = 0; i < count; ++i) out[i] = 0.0f;
-    return MPCA_OK;
+    // Every stored value is 0 (a referenced run is its prediction alone).
+    return Reconstruct(runs, run_length, format::kPredictNone, nullptr, step, reference, integers, memory, out,
+                       [](uint64_t) { return 0u; });
   }
   const uint8_t width = l.width, predictor = l.predictor;
   // Width 8 decodes to one u32 code per element; widths 1 to 4 to zstd
@@ -145,7 +156,7 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
     if (!codes) return memory.status();
     if (mpca_status s = RansUnpack(l.packed, l.packed_size, runs, run_length, memory, codes); s != MPCA_OK)
       return s;
-    return Reconstruct(runs, run_length, predictor, mesh, step, memory, out,
+    return Reconstruct(runs, run_length, predictor, mesh, step, reference, integers, memory, out,
                        [codes](uint64_t index) { return codes[index]; });
   }
   const uint64_t raw_size = count * width;
@@ -159,7 +170,8 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
   const size_t got = ZSTD_decompressDCtx(zstd, raw, size_t(raw_size), l.packed, l.packed_size);
   ZSTD_freeDCtx(zstd);
   if (ZSTD_isError(got) || got != raw_size) return MPCA_ERROR_ENTROPY;
-  return Reconstruct(runs, run_length, predictor, mesh, step, memory, out, [raw, width, count](uint64_t index) {
+  return Reconstruct(runs, run_length, predictor, mesh, step, reference, integers, memory, out,
+                     [raw, width, count](uint64_t index) {
     uint32_t z = 0;
     for (uint32_t b = 0; b < width; ++b) z |= uint32_t(raw[b * count + index]) << (8 * b);
     return z;

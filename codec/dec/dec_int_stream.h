@@ -25,12 +25,31 @@ struct ArrayRules {
   bool rans = false;
 };
 
+// A version 6 PALN array's runs predicted from an earlier part's maps
+// (spec section 4.9): run r, where bit r of `mask` is set, adds to each
+// decoded integer the source's integer of the same element, rescaled from
+// the source's step to this run's (MapReferencePrediction).
+struct RunReference {
+  const int32_t* values = nullptr;  // the source's integers, runs x run_length
+  const float* steps = nullptr;     // the source's steps, one per run
+  uint32_t mask = 0;
+};
+
+// The integers and steps of an array as decoded (before the steps multiply
+// them), for an array a later one may reference; each runs * run_length and
+// runs entries, owned by the caller.
+struct IntegerOutput {
+  int32_t* values = nullptr;
+  float* steps = nullptr;
+};
+
 // Reads a quantized array whose shape the header already fixed and writes
 // out[r * run_length + i] = q * step[r] into `out` (runs * run_length floats).
-// Predictor 3 is accepted only with `mesh` (a version 4 or 5 MEAN or BASE
-// array), width 8 only with `rans` (version 5).
+// Predictor 3 is accepted only with `mesh` (a version 4, 5 or 6 MEAN or BASE
+// array), width 8 only with `rans` (version 5 or 6).
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
-                                 Memory& memory, float* out, const MeshLists* mesh = nullptr, bool rans = false);
+                                 Memory& memory, float* out, const MeshLists* mesh = nullptr, bool rans = false,
+                                 const RunReference* reference = nullptr, const IntegerOutput* integers = nullptr);
 
 // The checks of DecodeQuantizedArray that need no memory, on a copy of the
 // reader: callers run it before allocating the array's destination, so

@@ -93,7 +93,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   // forged count, refused before the per-vertex tables are allocated.
   if (memberships < m->vertex_count) return MPCA_ERROR_MALFORMED;
 
-  const ArrayRules rules{false, m->version_major == 5};
+  const ArrayRules rules{false, m->version_major >= 5};
   mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
   if (s != MPCA_OK) return s;
   float* ids = memory.Array<float>(memberships);
@@ -273,7 +273,7 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
 // Alignment maps for `frames` frames, stored per entry over time: twelve
 // affine entries, or seven similarity parameters expanded to matrices.
 mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, bool rans, Memory& memory,
-                       float** out) {
+                       float** out, const RunReference* reference = nullptr, const IntegerOutput* integers = nullptr) {
   const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
   if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans}); s != MPCA_OK) return s;
   float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
@@ -281,7 +281,7 @@ mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity,
     memory.Free(by_entry);
     return memory.status();
   }
-  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans);
+  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans, reference, integers);
   if (s == MPCA_OK) {
     for (uint32_t f = 0; f < frames; ++f) {
       float* map = *out + uint64_t(f) * format::kAlignEntries;
@@ -298,6 +298,48 @@ mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity,
   memory.Free(by_entry);
   return s;
 }
+
+// A version 6 PALN entry's reference (spec 4.9): none (source 0, mask 0),
+// or an earlier part with its own maps of the same kind and a mask of
+// that kind's runs, not empty.
+mpca_status CheckMapReference(const Model& m, uint32_t part, uint32_t source, uint32_t mask) {
+  if (source == 0) return mask == 0 ? MPCA_OK : MPCA_ERROR_MALFORMED;
+  if (source - 1 >= part) return MPCA_ERROR_MALFORMED;
+  const uint8_t own = m.parts[part].flags, from = m.parts[source - 1].flags;
+  if (!(from & format::kPartFlagAligned)) return MPCA_ERROR_MALFORMED;
+  if ((own & format::kPartFlagSimilarity) != (from & format::kPartFlagSimilarity)) return MPCA_ERROR_MALFORMED;
+  const int entries = (own & format::kPartFlagSimilarity) ? kSimilarityEntries : format::kAlignEntries;
+  if (mask == 0 || mask >> entries) return MPCA_ERROR_MALFORMED;
+  return MPCA_OK;
+}
+
+// Each aligned part's map integers and steps while PALN is decoded, for
+// the parts after it that reference them (version 6); freed after PALN.
+struct MapIntegers {
+  Memory& memory;
+  int32_t** values = nullptr;
+  float** steps = nullptr;
+  uint32_t count = 0;
+  mpca_status Allocate(const Model& m) {
+    if (!(values = memory.Array<int32_t*>(m.part_count)) || !(steps = memory.Array<float*>(m.part_count)))
+      return memory.status();
+    count = m.part_count;
+    for (uint32_t p = 0; p < count; ++p) values[p] = nullptr, steps[p] = nullptr;
+    return MPCA_OK;
+  }
+  // Part p's arrays, once its quantized array has passed its checks (so
+  // that a forged part table without matching payload allocates nothing).
+  mpca_status AllocatePart(uint32_t p, int entries, uint32_t frames) {
+    if (!(values[p] = memory.Array<int32_t>(uint64_t(entries) * frames)) || !(steps[p] = memory.Array<float>(entries)))
+      return memory.status();
+    return MPCA_OK;
+  }
+  ~MapIntegers() {
+    for (uint32_t p = 0; p < count; ++p) memory.Free(values[p]), memory.Free(steps[p]);
+    memory.Free(values);
+    memory.Free(steps);
+  }
+};
 
 }  // namespace
 
@@ -316,7 +358,7 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   // Later minor versions may append fields: the rest of the payload is ignored.
   const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
                                   : m->version_major == 3 ? format::kMethodWindows
-                                                          : format::kMethodParts;  // 2, 4 and 5
+                                                          : format::kMethodParts;  // 2, 4, 5 and 6
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
@@ -343,9 +385,10 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_major = version.major;
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
-  const bool parts = version.major >= 2;  // 2, 4 or 5 (3 is opened above)
+  const bool parts = version.major >= 2;  // 2, 4, 5 or 6 (3 is opened above)
   const bool mesh_prediction = version.major >= 4;
-  const bool rans = version.major == 5;  // width 8 in any array
+  const bool rans = version.major >= 5;  // width 8 in any array
+  const bool map_references = version.major >= 6;  // PALN runs from earlier parts' maps
   const Model* outer = options.outer;
   if (outer && version.major != 1 && version.major != 2) return MPCA_ERROR_MALFORMED;  // spec 4.10
   // A window's stream uses the outer file's connectivity and metadata.
@@ -437,11 +480,35 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     if (any != chunks.seen[kPartAlign]) return any ? MPCA_ERROR_MISSING_CHUNK : MPCA_ERROR_MALFORMED;
     if (any) {
       format::ByteReader in(chunks.slot[kPartAlign].payload, chunks.slot[kPartAlign].length);
+      MapIntegers integers{memory};
+      if (map_references && (s = integers.Allocate(*m)) != MPCA_OK) return s;
       for (uint32_t p = 0; p < m->part_count; ++p) {
         if (!(m->parts[p].flags & format::kPartFlagAligned)) continue;
         const size_t before = in.position();
         const bool similarity = (m->parts[p].flags & format::kPartFlagSimilarity) != 0;
-        if ((s = DecodeMaps(in, frames, similarity, rans, memory, &m->parts[p].alignment)) != MPCA_OK) return s;
+        RunReference reference;
+        const RunReference* referenced = nullptr;
+        if (map_references) {
+          const uint32_t source = in.U32();
+          reference.mask = in.U16();
+          if (!in.ok()) return MPCA_ERROR_TRUNCATED;
+          if ((s = CheckMapReference(*m, p, source, reference.mask)) != MPCA_OK) return s;
+          if (source) {
+            reference.values = integers.values[source - 1];
+            reference.steps = integers.steps[source - 1];
+            referenced = &reference;
+          }
+        }
+        if (map_references) {
+          const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
+          if ((s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans})) != MPCA_OK) return s;
+          if ((s = integers.AllocatePart(p, entries, frames)) != MPCA_OK) return s;
+        }
+        const IntegerOutput kept{map_references ? integers.values[p] : nullptr,
+                                 map_references ? integers.steps[p] : nullptr};
+        if ((s = DecodeMaps(in, frames, similarity, rans, memory, &m->parts[p].alignment, referenced,
+                            map_references ? &kept : nullptr)) != MPCA_OK)
+          return s;
         m->parts[p].stream_bytes += in.position() - before;
       }
       if (in.remaining() != 0) return MPCA_ERROR_MALFORMED;

@@ -129,6 +129,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   contents.zstd_level = std::min(o.zstd_level, 3);
   contents.mesh_prediction = o.mesh_prediction;
   contents.rans = o.rans_coding;
+  contents.map_references = o.map_references;
   contents.triangles = &a.triangles;
   contents.parts.resize(seg.part_count);
   for (uint32_t p = 0; p < seg.part_count; ++p) {

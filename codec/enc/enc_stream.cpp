@@ -1,11 +1,13 @@
 #include "codec/enc/enc_stream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "codec/common/version.h"
 
+#include "codec/common/map_reference.h"
 #include "codec/common/mesh_neighbours.h"
 #include "format/container_writer.h"
 #include "format/format_shared.h"
@@ -43,6 +45,82 @@ std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bo
     *rans_used |= took;
   }
   return w.Take();
+}
+
+// Part p's maps with the runs of `mask` less their prediction from part
+// `source`'s (spec 4.9): what a version 6 file stores for them.
+QuantizedArray ReferencedMaps(const PartStream& p, const PartStream& source, uint32_t mask) {
+  QuantizedArray d = p.alignment;
+  const uint32_t length = d.run_length;
+  for (uint32_t r = 0; r < d.runs; ++r) {
+    if (!(mask >> r & 1u)) continue;
+    int32_t* x = d.values.data() + size_t(r) * length;
+    const int32_t* y = source.alignment.values.data() + size_t(r) * length;
+    for (uint32_t t = 0; t < length; ++t)
+      x[t] = int32_t(uint32_t(x[t]) - uint32_t(MapReferencePrediction(y[t], source.alignment.steps[r], d.steps[r])));
+  }
+  return d;
+}
+
+// A fast stand-in for a run's coded size, for ranking references only: the
+// bit lengths of its residuals' zigzag codes under the better of the delta
+// and linear predictors (entropy counts for every pair of parts and run,
+// in every trial write, cost a tenth of a default encode).
+double RunCost(const int32_t* x, uint32_t length) {
+  auto bits = [](uint32_t residual) {
+    const uint32_t z = (residual << 1) ^ uint32_t(int32_t(residual) >> 31);
+    return z ? 32 - __builtin_clz(z) : 0;
+  };
+  uint64_t delta = 0, linear = 0;
+  for (uint32_t t = 0; t < length; ++t) {
+    const uint32_t v = uint32_t(x[t]), p1 = t ? uint32_t(x[t - 1]) : 0, p2 = t >= 2 ? uint32_t(x[t - 2]) : 0;
+    delta += bits(v - p1);
+    linear += bits(v - (t >= 2 ? 2 * p1 - p2 : p1));
+  }
+  return double(std::min(delta, linear)) + length;  // + 1 a value: a zero residual costs a little too
+}
+
+struct MapReference {
+  uint32_t source = 0;  // 0: none; s: part s - 1
+  uint32_t mask = 0;
+};
+
+// The earlier part with maps of the same kind whose runs, subtracted, leave
+// part `i`'s maps the least RunCost (each run only where it saves), or
+// none. The cost ranks; the caller measures the winner against the plain
+// array.
+MapReference ChooseMapReference(const StreamContents& c, size_t i) {
+  const PartStream& p = c.parts[i];
+  const QuantizedArray& x = p.alignment;
+  const uint32_t length = x.run_length;
+  std::vector<double> own(x.runs);
+  double best_cost = 0;
+  for (uint32_t r = 0; r < x.runs; ++r) best_cost += own[r] = RunCost(x.values.data() + size_t(r) * length, length);
+  MapReference best;
+  std::vector<int32_t> d(length);
+  for (size_t q = 0; q < i; ++q) {
+    const PartStream& source = c.parts[q];
+    if (!source.own_alignment || source.similarity != p.similarity) continue;
+    double cost = 8.0 * kMapReferenceBytes;
+    uint32_t mask = 0;
+    for (uint32_t r = 0; r < x.runs; ++r) {
+      const int32_t* v = x.values.data() + size_t(r) * length;
+      const int32_t* y = source.alignment.values.data() + size_t(r) * length;
+      // The rescale by one product, not the spec's product and quotient
+      // per element (a division per element of every pair was most of
+      // this search): close enough to rank; ReferencedMaps is exact.
+      const double ratio = x.steps[r] > 0 ? double(source.alignment.steps[r]) / double(x.steps[r]) : 0.0;
+      for (uint32_t t = 0; t < length; ++t) {
+        const double p = std::floor(double(y[t]) * ratio + 0.5);
+        d[t] = int32_t(uint32_t(v[t]) - uint32_t(int64_t(std::max(-2147483648.0, std::min(2147483647.0, p)))));
+      }
+      const double from = RunCost(d.data(), length);
+      if (from < own[r]) mask |= 1u << r;
+      cost += std::min(from, own[r]);
+    }
+    if (mask && cost < best_cost) best_cost = cost, best = {uint32_t(q + 1), mask};
+  }
+  return best;
 }
 
 // The file in the layout `c` asks for, or, with `modern`, in the parts
@@ -126,11 +204,47 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
     part_table = PartTable(c, level, rans, &rans_used);
     took |= rans_used;
   }
-  for (const PartStream& p : c.parts) {
-    write(coefficients, p.coefficients, max_predictor, nullptr);
-    if (p.own_alignment) {
-      write(part_maps, p.alignment, max_predictor, nullptr);
+  for (const PartStream& p : c.parts) write(coefficients, p.coefficients, max_predictor, nullptr);
+  // PALN as version 5 has it, and, with map references, as version 6 does:
+  // each part's maps coded plain and from its best reference, the smaller
+  // kept, behind the reference's bytes. Version 6 is kept when it is the
+  // smaller payload.
+  std::vector<std::vector<uint8_t>> plain_maps(c.parts.size());  // each part's array as version 5 codes it
+  for (size_t i = 0; i < c.parts.size(); ++i)
+    if (c.parts[i].own_alignment) {
+      ByteWriter plain;
+      write(plain, c.parts[i].alignment, max_predictor, nullptr);
+      plain_maps[i] = plain.Take();
+      part_maps.Bytes(plain_maps[i]);
       any_maps = true;
+    }
+  bool references_used = false;
+  if (any_maps && modern && c.map_references) {
+    ByteWriter referenced_maps;
+    for (size_t i = 0; i < c.parts.size(); ++i) {
+      const PartStream& p = c.parts[i];
+      if (!p.own_alignment) continue;
+      const MapReference reference = ChooseMapReference(c, i);
+      ByteWriter from;
+      bool take = false;
+      if (reference.source) {
+        WriteQuantizedArray(from, ReferencedMaps(p, c.parts[reference.source - 1], reference.mask), level,
+                            max_predictor, nullptr, nullptr, rans, nullptr);
+        take = from.bytes().size() < plain_maps[i].size();
+      }
+      referenced_maps.U32(take ? reference.source : 0);
+      referenced_maps.U16(uint16_t(take ? reference.mask : 0));
+      referenced_maps.Bytes(take ? from.bytes() : plain_maps[i]);
+      references_used |= take;
+    }
+    if (references_used && referenced_maps.bytes().size() < part_maps.bytes().size()) {
+      // A version 6 file (which allows width 8 too); the saving adds to
+      // what the plain arrays saved over the older layout.
+      saved += part_maps.bytes().size() - referenced_maps.bytes().size();
+      took = true;
+      part_maps = std::move(referenced_maps);
+    } else {
+      references_used = false;
     }
   }
   if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr);
@@ -140,7 +254,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   if (used) *used = modern_used;
   if (modern && !modern_used) return {};
 
-  ContainerWriter file(rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
+  ContainerWriter file(references_used ? 6 : rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
   for (const PartStream& p : c.parts) components += p.component_count;
   ByteWriter head;

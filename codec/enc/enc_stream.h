@@ -1,6 +1,7 @@
 // Serializes an encoded model: version 1.0 for one part covering every
-// vertex (single-pass PCA), version 2.0 for parts, and version 4.0 (the
-// parts layout) when mesh prediction of a mean or basis array is smaller.
+// vertex (single-pass PCA), version 2.0 for parts, and the parts layout of
+// versions 4.0 to 6.0 when mesh prediction of a mean or basis array, rANS
+// or map references make the file smaller.
 #pragma once
 #include <string>
 #include <utility>
@@ -43,6 +44,10 @@ struct StreamContents {
   // Version 5: try width 8 (rANS, spec section 3.1) on every array of the
   // version 4 layout; the file is 5.0 when some array takes it.
   bool rans = false;
+  // Version 6: try predicting each part's maps from an earlier part's
+  // (spec 4.9) in the version 4 layout; the file is 6.0 when that makes
+  // PALN smaller, headers included.
+  bool map_references = false;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

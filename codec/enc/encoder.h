@@ -75,6 +75,10 @@ struct EncodeOptions {
   // mesh_prediction off too): the files mpca 0.3 decoders read. Windowed
   // files do not use it either.
   bool rans_coding = true;
+  // Each part's maps predicted from an earlier part's (a version 6.0
+  // file, spec 4.9) where that makes PALN smaller; needs the layout of
+  // mesh_prediction or rans_coding. Windowed files do not use it.
+  bool map_references = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =

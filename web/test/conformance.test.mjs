@@ -154,6 +154,9 @@ const GENERATED = [
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own affine maps')],
   ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 5],
   ['biped-window-20', ['--kind', 'biped', '--resolution', '12', '--frames', '60'], ['--window', '20', '--align', 'similarity'], 3],
+  ['crossing-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], [], 6,
+    (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own maps, some predicted from an earlier part')],
+  ['crossing-no-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-map-references'], 5],
 ];
 
 test('files the encoder writes now, every version and feature', async (t) => {
@@ -175,7 +178,7 @@ test('files the encoder writes now, every version and feature', async (t) => {
       if (hasShared(d)) shared++;
       checkTimes(t, d, file, tmp);
     }
-    for (const v of [1, 2, 3, 4, 5]) assert.ok(majors.has(v), `no file of version ${v}`);
+    for (const v of [1, 2, 3, 4, 5, 6]) assert.ok(majors.has(v), `no file of version ${v}`);
     assert.ok(own > 0 && shared > 0);
     t.diagnostic(`${GENERATED.length} files; versions ${[...majors].sort().join(', ')}; ${own} with own part maps, ${shared} with shared vertices`);
   } finally {
@@ -189,7 +192,7 @@ test('shared corpus entries, default settings', async (t) => {
   if (!haveShared()) return t.skip(`no shared corpus at ${SHARED_CORPUS} (set MPCA_SHARED_CORPUS)`);
   const tmp = tempDir();
   try {
-    for (const [entry, major] of [['horse-gallop', 5], ['Fox', 5]]) {
+    for (const [entry, major] of [['horse-gallop', 6], ['Fox', 5]]) {
       const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
       if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
       const file = encodeFile(tmp, entry, pc2, []);
