@@ -292,19 +292,29 @@ Animation RigidPieces(const FamilyOptions& o) {
 
 // The rigid pieces carried by one frame that travels and turns, as a
 // character crossing a scene (chickenCrossing): each part's own maps hold
-// the carrier's motion, which the parts share.
+// the carrier's motion, which the parts share. Piece p is scaled by
+// 1 + 0.3p about its centre, so that the parts' maps are quantized at
+// different steps (a map reference rescales between them, spec 4.9).
 Animation Crossing(const FamilyOptions& o) {
   Animation a = RigidPieces(o);
   a.source = "generated:crossing";
-  const uint32_t n = a.vertex_count;
+  const uint32_t n = a.vertex_count, pieces = 6, per = n / pieces;
   for (uint32_t f = 0; f < o.frames; ++f) {
     const double t = f / o.fps, angle = 0.6 * t, c = std::cos(angle), s = std::sin(angle);
-    for (uint32_t v = 0; v < n; ++v) {
-      float* p = &a.positions[(size_t(f) * n + v) * 3];
-      const double x = p[0], z = p[2];
-      p[0] = float(c * x + s * z + 2.4 * t);
-      p[1] += float(0.2 * std::sin(9.0 * t));
-      p[2] = float(-s * x + c * z + 0.9 * t * std::sin(3.0 * t));
+    for (uint32_t p = 0; p < pieces; ++p) {
+      float* first = &a.positions[(size_t(f) * n + size_t(p) * per) * 3];
+      Vec3 centre = {0, 0, 0};
+      for (uint32_t v = 0; v < per; ++v)
+        for (int k = 0; k < 3; ++k) centre[k] += first[3 * v + k] / double(per);
+      const double scale = 1 + 0.3 * p;
+      for (uint32_t v = 0; v < per; ++v) {
+        float* q = first + 3 * v;
+        const double x = centre[0] + scale * (q[0] - centre[0]), y = centre[1] + scale * (q[1] - centre[1]),
+                     z = centre[2] + scale * (q[2] - centre[2]);
+        q[0] = float(c * x + s * z + 2.4 * t);
+        q[1] = float(y + 0.2 * std::sin(9.0 * t));
+        q[2] = float(-s * x + c * z + 0.9 * t * std::sin(3.0 * t));
+      }
     }
   }
   return a;

@@ -11,12 +11,16 @@
 #include <vector>
 
 #include "codec/common/map_reference.h"
+#include "codec/dec/dec_int_stream.h"
+#include "codec/dec/dec_memory.h"
 #include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_int_stream.h"
 #include "codec/enc/encoder.h"
 #include "corpus/families.h"
 #include "format/byte_reader.h"
 #include "format/byte_writer.h"
 #include "format/format_shared.h"
+#include "io/file_util.h"
 #include "mpca/mpca.h"
 #include "tests/chunk_edit.h"
 #include "tests/test_support.h"
@@ -36,6 +40,56 @@ TEST(MapReferences, PredictionFollowsTheSpecFormula) {
   EXPECT_EQ(MapReferencePrediction(INT_MAX, 4.0f, 1.0f), INT_MAX);  // clamped
   EXPECT_EQ(MapReferencePrediction(INT_MIN, 4.0f, 1.0f), INT_MIN);
   EXPECT_EQ(MapReferencePrediction(INT_MIN, 1.0f, 1.0f), INT_MIN);  // exactly at the bound
+}
+
+// The decoder's reference path on arrays built here, every expected value
+// worked out by hand: runs with and without their mask bit, a rescale by
+// 3 and by 1/2, a clamped prediction that then wraps, a run of step 0,
+// and an array of width 0 (all stored integers 0: its values are the
+// predictions alone). The integers it keeps are the final ones.
+TEST(MapReferences, DecoderAddsEachReferencedRunsRescaledSource) {
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  // Source: 4 runs of 3, steps 0.75, 0.5, 4 and 1.
+  const std::vector<int32_t> source = {2, -3, 5, /**/ 3, -5, 0, /**/ 1 << 30, 0, -1, /**/ 7, 7, 7};
+  const std::vector<float> source_steps = {0.75f, 0.5f, 4.0f, 1.0f};
+  auto decode = [&](const std::vector<int32_t>& stored, const std::vector<float>& steps, uint32_t mask,
+                    std::vector<int32_t>* kept) {
+    enc::QuantizedArray a;
+    a.runs = 4;
+    a.run_length = 3;
+    a.steps = steps;
+    a.values = stored;
+    format::ByteWriter w;
+    enc::WriteQuantizedArray(w, a, 3, format::kPredictLinear, nullptr, nullptr, true);
+    const std::vector<uint8_t> bytes = w.Take();
+    format::ByteReader in(bytes.data(), bytes.size());
+    const dec::RunReference reference{source.data(), source_steps.data(), mask};
+    std::vector<float> out(12), kept_steps(4);
+    kept->assign(12, 0);
+    const dec::IntegerOutput integers{kept->data(), kept_steps.data()};
+    EXPECT_EQ(dec::DecodeQuantizedArray(in, 4, 3, memory, out.data(), nullptr, true, &reference, &integers), MPCA_OK);
+    EXPECT_EQ(kept_steps, steps);
+    return out;
+  };
+  // Steps 0.25, 1, 1 and 0; runs 0, 1 and 2 referenced, run 3 not.
+  //   run 0: P = floor(y * 0.75 / 0.25 + 0.5) = 3y            -> 6, -9, 15
+  //   run 1: P = floor(y * 0.5 / 1 + 0.5): 3 -> 2, -5 -> -2, 0 -> 0
+  //   run 2: 2^30 * 4 / 1 clamps to 2^31 - 1; -1 * 4 -> -4
+  //   run 3: not referenced (and its step is 0)
+  const std::vector<float> steps = {0.25f, 1.0f, 1.0f, 0.0f};
+  const std::vector<int32_t> stored = {1, 2, -3, /**/ 0, 1, -1, /**/ 1, 0, 4, /**/ 9, -9, 3};
+  std::vector<int32_t> kept;
+  std::vector<float> out = decode(stored, steps, 0b0111, &kept);
+  const std::vector<int32_t> values = {7, -7, 12, /**/ 2, -1, -1, /**/ INT32_MIN, 0, 0, /**/ 9, -9, 3};
+  EXPECT_EQ(kept, values);  // 1 + (2^31 - 1) wraps to -2^31
+  for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(out[i], float(values[i]) * steps[i / 3]) << "element " << i;
+  // Width 0 (all stored values 0): each referenced value is its prediction;
+  // the step-0 run predicts 0 even where referenced.
+  const std::vector<float> halves = {0.25f, 1.0f, 1.0f, 0.0f};
+  out = decode(std::vector<int32_t>(12, 0), halves, 0b1111, &kept);
+  const std::vector<int32_t> predicted = {6, -9, 15, /**/ 2, -2, 0, /**/ INT32_MAX, 0, -4, /**/ 0, 0, 0};
+  EXPECT_EQ(kept, predicted);
+  for (size_t i = 0; i < predicted.size(); ++i) EXPECT_EQ(out[i], float(predicted[i]) * halves[i / 3]) << "element " << i;
 }
 
 struct Entry {
@@ -138,18 +192,112 @@ TEST(MapReferences, DefectsOfTheNewFieldsGetTheirCodes) {
   EXPECT_EQ(Open(WithReference(from->offset, from->source, 0)), MPCA_ERROR_MALFORMED);
   EXPECT_EQ(Open(WithReference(from->offset, from->source, uint16_t(1u << 12))), MPCA_ERROR_MALFORMED);
   EXPECT_EQ(Open(WithReference(from->offset, from->source, 0xFFFF)), MPCA_ERROR_MALFORMED);
-  // Every run referenced (the encoder chose fewer, or all): still a valid
-  // file, decoding to other maps.
-  const uint16_t all = uint16_t((1u << 7) - 1);  // these parts' maps are similarities or affine: 7 bits fit both
-  EXPECT_EQ(Open(WithReference(from->offset, from->source, all)), MPCA_OK);
-  // PALN cut inside the first map reference: TRUNCATED.
-  test::RawFile cut = raw;
-  cut.chunks[size_t(paln)].payload.resize(3);
-  EXPECT_EQ(Open(test::JoinChunks(cut)), MPCA_ERROR_TRUNCATED);
-  // The 6.0 file labelled 5.0 is read without the references' bytes: refused.
+  // A similarity part's mask has 7 bits: bit 7 is MALFORMED too.
+  EXPECT_EQ(Open(WithReference(from->offset, from->source, uint16_t(1u << 7))), MPCA_ERROR_MALFORMED);
+  // Every run referenced (the encoder chose fewer): still a valid file,
+  // decoding to other maps.
+  EXPECT_EQ(Open(WithReference(from->offset, from->source, uint16_t((1u << 7) - 1))), MPCA_OK);
+  // PALN cut inside the first map reference, just after it, and inside a
+  // later one: TRUNCATED.
+  for (size_t length : {size_t(3), size_t(6), entries[1].offset + 3}) {
+    test::RawFile cut = raw;
+    cut.chunks[size_t(paln)].payload.resize(length);
+    EXPECT_EQ(Open(test::JoinChunks(cut)), MPCA_ERROR_TRUNCATED) << length;
+  }
+  // The 6.0 file labelled 5.0 is read without the references' bytes: the
+  // first array's shape is then (0, 0), not (7, M).
   std::vector<uint8_t> relabelled = f.with;
   relabelled[8] = 5;
-  EXPECT_NE(Open(relabelled), MPCA_OK);
+  EXPECT_EQ(Open(relabelled), MPCA_ERROR_MALFORMED);
+}
+
+// The part table's entry of part `p`: its flags byte (spec 4.8).
+uint8_t& PartFlags(test::RawFile& raw, uint32_t p) {
+  return raw.chunks[size_t(test::FindChunk(raw, format::kChunkParts))].payload[4 + 9 * size_t(p) + 8];
+}
+
+// A source that has no maps of its own, or maps of the other kind, is
+// MALFORMED. Built from the 6.0 file: part 0 loses its maps (its PALN
+// entry dropped), or its maps become affine (a 12-run entry of zeros),
+// and part 1's entry names part 0 as its source.
+TEST(MapReferences, ASourceWithoutMapsOrOfAnotherKindIsMalformed) {
+  const test::RawFile raw = test::SplitChunks(Files().with);
+  const int paln = test::FindChunk(raw, format::kChunkPartAlignment);
+  const std::vector<Entry> entries = References(raw.chunks[size_t(paln)]);
+  ASSERT_GE(entries.size(), 2u);
+  uint32_t frames;
+  std::memcpy(&frames, raw.chunks[size_t(test::FindChunk(raw, format::kChunkHeader))].payload.data() + 4, 4);
+  ASSERT_EQ(PartFlags(const_cast<test::RawFile&>(raw), 0), format::kPartFlagAligned | format::kPartFlagSimilarity);
+  auto with_part1_from_part0 = [&](test::RawFile file, const std::vector<uint8_t>& entry0) {
+    std::vector<uint8_t>& p = file.chunks[size_t(paln)].payload;
+    std::vector<uint8_t> rest(p.begin() + long(entries[1].offset), p.end());
+    format::ByteWriter w;
+    w.U32(1);  // part 0
+    w.U16(1);
+    std::memcpy(rest.data(), w.bytes().data(), 6);
+    p = entry0;
+    p.insert(p.end(), rest.begin(), rest.end());
+    return test::JoinChunks(file);
+  };
+  // Part 0 without maps of its own (so without a PALN entry).
+  test::RawFile no_maps = raw;
+  PartFlags(no_maps, 0) = 0;
+  const std::vector<uint8_t> file = with_part1_from_part0(no_maps, {});
+  EXPECT_EQ(Open(file), MPCA_ERROR_MALFORMED);
+  // Part 0 with affine maps (12 runs of zeros, width 0), part 1 similarity.
+  test::RawFile affine = raw;
+  PartFlags(affine, 0) = format::kPartFlagAligned;
+  format::ByteWriter entry0;
+  entry0.U32(0);
+  entry0.U16(0);
+  entry0.U32(format::kAlignEntries);
+  entry0.U32(frames);
+  for (int e = 0; e < format::kAlignEntries; ++e) entry0.F32(1.0f);
+  entry0.U8(0);
+  entry0.U8(0);
+  entry0.U32(0);
+  const std::vector<uint8_t> mixed = with_part1_from_part0(affine, entry0.bytes());
+  EXPECT_EQ(Open(mixed), MPCA_ERROR_MALFORMED);
+  // The same file with part 1's reference removed opens: the refusal was
+  // the kind, not the crafted entry.
+  test::RawFile mixed_raw = test::SplitChunks(mixed);
+  std::vector<uint8_t>& p = mixed_raw.chunks[size_t(paln)].payload;
+  const size_t part1 = entry0.bytes().size();
+  std::memset(p.data() + part1, 0, 6);
+  EXPECT_NE(Open(test::JoinChunks(mixed_raw)), MPCA_ERROR_MALFORMED);
+}
+
+// Under any memory limit a 6.0 file either opens or is LIMIT_EXCEEDED,
+// every block drawn is given back, and a larger limit never fails where a
+// smaller one opened (the map integers are freed on every path).
+TEST(MapReferences, EveryMemoryLimitOpensOrRefusesWithoutLeaks) {
+  const std::vector<uint8_t> file =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/crossing-r16f60-maps-v6.0.mpca");
+  test::TrackingAllocator unlimited;
+  mpca_allocator hook = unlimited.hook();
+  mpca_decoder* d = nullptr;
+  ASSERT_EQ(mpca_decoder_create(file.data(), file.size(), &hook, nullptr, &d), MPCA_OK);
+  mpca_decoder_destroy(d);
+  ASSERT_EQ(unlimited.current, 0u);
+  const uint64_t top = 2 * uint64_t(unlimited.peak) + 4096;
+  bool opened = false;
+  int refused = 0;
+  for (uint64_t limit = top / 97; limit <= top; limit += top / 97) {  // (0 is the default limit)
+    test::TrackingAllocator t;
+    mpca_allocator counted = t.hook();
+    mpca_limits limits{0, 0, limit, 0, 0};
+    d = nullptr;
+    const mpca_status s = mpca_decoder_create(file.data(), file.size(), &counted, &limits, &d);
+    mpca_decoder_destroy(d);
+    EXPECT_TRUE(s == MPCA_OK || s == MPCA_ERROR_LIMIT_EXCEEDED) << limit << ": " << s;
+    EXPECT_EQ(t.current, 0u) << "limit " << limit;
+    EXPECT_LE(t.peak, limit);
+    if (opened) EXPECT_EQ(s, MPCA_OK) << "a larger limit failed: " << limit;
+    opened |= s == MPCA_OK;
+    refused += s != MPCA_OK;
+  }
+  EXPECT_TRUE(opened);
+  EXPECT_GT(refused, 10);
 }
 
 }  // namespace

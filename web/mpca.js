@@ -486,7 +486,7 @@ export function ransCodes(bytes, start, end, R, L, budget) {
 // `reference` (version 6 PALN, section 4.9): {values, steps, mask}, the
 // source part's integers and steps, whose runs in mask predict this array's.
 // `keep`: an object that receives this array's integers and steps (still
-// charged to budget; the caller releases 4·R·L bytes).
+// charged to budget; the caller releases 4·R·(L + 1) bytes).
 function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = null) {
   const runs = r.u32();
   const runLength = r.u32();
@@ -639,6 +639,7 @@ function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = nul
   if (keep) {
     keep.values = values;
     keep.steps = steps;
+    budget.charge(4 * R); // the steps, kept too (section 6: 4·R·(M + 1) bytes a part)
   } else {
     budget.release(4 * count);
   }
@@ -983,7 +984,7 @@ function decodeModelStream(ctx, start, end, inner) {
         p.maps = planarToFrameMajor(planar, 12, M, budget);
       }
     }
-    for (const k of kept) if (k) budget.release(4 * k.values.length);
+    for (const k of kept) if (k) budget.release(4 * (k.values.length + k.steps.length));
     r.expectEnd('PALN');
   }
   for (const p of parts) if (!p.maps) p.maps = globalMaps;

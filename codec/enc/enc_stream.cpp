@@ -196,9 +196,13 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
     write(mean, p.mean, predictors, lists);
     write(bases, p.bases, predictors, lists);
   }
-  // Without width 8 only the means and bases can take a modern tool: when
-  // none does, the rest is not compressed for nothing.
-  if (modern && !rans && !(took && saved > 0)) return not_modern();
+  // Without width 8 only the means and bases, and the parts' maps (map
+  // references), can take a modern tool: when neither can, the rest is
+  // not compressed for nothing.
+  bool references_possible = false;
+  for (size_t i = 1; c.map_references && i < c.parts.size(); ++i)
+    references_possible |= c.parts[i].own_alignment;
+  if (modern && !rans && !(took && saved > 0) && !references_possible) return not_modern();
   std::vector<uint8_t> part_table;
   if (c.multipart) {
     part_table = PartTable(c, level, rans, &rans_used);
