@@ -22,7 +22,7 @@ import tempfile
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import ROOT, replace_section, survey_inputs  # noqa: E402
 
-FAMILIES = ["rigid-pieces", "biped", "quadruped", "waves", "flag", "drape", "soft-body", "noisy-still",
+FAMILIES = ["rigid-pieces", "crossing", "biped", "quadruped", "waves", "flag", "drape", "soft-body", "noisy-still",
             "near-still"]
 CONFIGS = [
     ("default", []),
