@@ -265,8 +265,11 @@ Animation SoftBody(const FamilyOptions& o) {
   return a;
 }
 
+// Pieces of RigidPieces (and of Crossing, which moves them), each the same sphere.
+constexpr uint32_t kRigidPieces = 6;
+
 Animation RigidPieces(const FamilyOptions& o) {
-  const uint32_t pieces = 6, rings = std::max<uint32_t>(o.resolution / 4, 3);
+  const uint32_t pieces = kRigidPieces, rings = std::max<uint32_t>(o.resolution / 4, 3);
   std::vector<uint32_t> triangles;
   std::vector<Vec3> dirs;
   for (uint32_t p = 0; p < pieces; ++p) {
@@ -298,7 +301,7 @@ Animation RigidPieces(const FamilyOptions& o) {
 Animation Crossing(const FamilyOptions& o) {
   Animation a = RigidPieces(o);
   a.source = "generated:crossing";
-  const uint32_t n = a.vertex_count, pieces = 6, per = n / pieces;
+  const uint32_t n = a.vertex_count, pieces = kRigidPieces, per = n / pieces;  // equal pieces
   for (uint32_t f = 0; f < o.frames; ++f) {
     const double t = f / o.fps, angle = 0.6 * t, c = std::cos(angle), s = std::sin(angle);
     for (uint32_t p = 0; p < pieces; ++p) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <climits>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -85,11 +86,10 @@ TEST(MapReferences, DecoderAddsEachReferencedRunsRescaledSource) {
   for (size_t i = 0; i < values.size(); ++i) EXPECT_EQ(out[i], float(values[i]) * steps[i / 3]) << "element " << i;
   // Width 0 (all stored values 0): each referenced value is its prediction;
   // the step-0 run predicts 0 even where referenced.
-  const std::vector<float> halves = {0.25f, 1.0f, 1.0f, 0.0f};
-  out = decode(std::vector<int32_t>(12, 0), halves, 0b1111, &kept);
+  out = decode(std::vector<int32_t>(12, 0), steps, 0b1111, &kept);
   const std::vector<int32_t> predicted = {6, -9, 15, /**/ 2, -2, 0, /**/ INT32_MAX, 0, -4, /**/ 0, 0, 0};
   EXPECT_EQ(kept, predicted);
-  for (size_t i = 0; i < predicted.size(); ++i) EXPECT_EQ(out[i], float(predicted[i]) * halves[i / 3]) << "element " << i;
+  for (size_t i = 0; i < predicted.size(); ++i) EXPECT_EQ(out[i], float(predicted[i]) * steps[i / 3]) << "element " << i;
 }
 
 struct Entry {
@@ -264,40 +264,72 @@ TEST(MapReferences, ASourceWithoutMapsOrOfAnotherKindIsMalformed) {
   std::vector<uint8_t>& p = mixed_raw.chunks[size_t(paln)].payload;
   const size_t part1 = entry0.bytes().size();
   std::memset(p.data() + part1, 0, 6);
-  EXPECT_NE(Open(test::JoinChunks(mixed_raw)), MPCA_ERROR_MALFORMED);
+  EXPECT_EQ(Open(test::JoinChunks(mixed_raw)), MPCA_OK);
+  // The other direction, where a missing check would read past the
+  // source: part 1 affine (12 runs, mask bits up to 11) from part 0's
+  // similarity maps (7 runs).
+  test::RawFile wide = raw;
+  PartFlags(wide, 1) = format::kPartFlagAligned;
+  std::vector<uint8_t>& q = wide.chunks[size_t(paln)].payload;
+  std::vector<uint8_t> rest(q.begin() + long(entries[2].offset), q.end());
+  q.resize(entries[1].offset);
+  format::ByteWriter entry1;
+  entry1.U32(1);  // part 0
+  entry1.U16(0x0FFF);
+  for (size_t i = 6; i < entry0.bytes().size(); ++i) entry1.U8(entry0.bytes()[i]);  // the 12-run array of zeros
+  q.insert(q.end(), entry1.bytes().begin(), entry1.bytes().end());
+  q.insert(q.end(), rest.begin(), rest.end());
+  EXPECT_EQ(Open(test::JoinChunks(wide)), MPCA_ERROR_MALFORMED);
 }
 
-// Under any memory limit a 6.0 file either opens or is LIMIT_EXCEEDED,
-// every block drawn is given back, and a larger limit never fails where a
-// smaller one opened (the map integers are freed on every path).
-TEST(MapReferences, EveryMemoryLimitOpensOrRefusesWithoutLeaks) {
+// An allocator that refuses its k-th request: every block the decoder
+// draws, the map integers among them, fails once in turn.
+struct FailingAllocator {
+  uint64_t requests = 0, fail_at = UINT64_MAX, live = 0;
+  mpca_allocator hook() {
+    return {this,
+            [](void* self, size_t size) -> void* {
+              auto* t = static_cast<FailingAllocator*>(self);
+              if (++t->requests == t->fail_at) return nullptr;
+              auto* block = static_cast<size_t*>(std::malloc(size + 16));
+              if (!block) return nullptr;
+              block[0] = size;
+              ++t->live;
+              return block + 2;
+            },
+            [](void* self, void* p) {
+              if (!p) return;
+              --static_cast<FailingAllocator*>(self)->live;
+              std::free(static_cast<size_t*>(p) - 2);
+            }};
+  }
+};
+
+// Every allocation of opening a 6.0 file refused in turn: each open fails
+// cleanly (OUT_OF_MEMORY) with every block given back, and with no refusal
+// it opens. So the map integers are drawn through the caller's allocator
+// and freed on every path.
+TEST(MapReferences, EveryRefusedAllocationFailsCleanly) {
   const std::vector<uint8_t> file =
       io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/crossing-r16f60-maps-v6.0.mpca");
-  test::TrackingAllocator unlimited;
-  mpca_allocator hook = unlimited.hook();
+  FailingAllocator all;
+  mpca_allocator hook = all.hook();
   mpca_decoder* d = nullptr;
   ASSERT_EQ(mpca_decoder_create(file.data(), file.size(), &hook, nullptr, &d), MPCA_OK);
   mpca_decoder_destroy(d);
-  ASSERT_EQ(unlimited.current, 0u);
-  const uint64_t top = 2 * uint64_t(unlimited.peak) + 4096;
-  bool opened = false;
-  int refused = 0;
-  for (uint64_t limit = top / 97; limit <= top; limit += top / 97) {  // (0 is the default limit)
-    test::TrackingAllocator t;
-    mpca_allocator counted = t.hook();
-    mpca_limits limits{0, 0, limit, 0, 0};
+  ASSERT_EQ(all.live, 0u);
+  const uint64_t requests = all.requests;
+  ASSERT_GT(requests, 20u);
+  for (uint64_t k = 1; k <= requests; ++k) {
+    FailingAllocator t;
+    t.fail_at = k;
+    mpca_allocator failing = t.hook();
     d = nullptr;
-    const mpca_status s = mpca_decoder_create(file.data(), file.size(), &counted, &limits, &d);
+    const mpca_status s = mpca_decoder_create(file.data(), file.size(), &failing, nullptr, &d);
     mpca_decoder_destroy(d);
-    EXPECT_TRUE(s == MPCA_OK || s == MPCA_ERROR_LIMIT_EXCEEDED) << limit << ": " << s;
-    EXPECT_EQ(t.current, 0u) << "limit " << limit;
-    EXPECT_LE(t.peak, limit);
-    if (opened) EXPECT_EQ(s, MPCA_OK) << "a larger limit failed: " << limit;
-    opened |= s == MPCA_OK;
-    refused += s != MPCA_OK;
+    EXPECT_EQ(s, MPCA_ERROR_OUT_OF_MEMORY) << "allocation " << k << " of " << requests;
+    EXPECT_EQ(t.live, 0u) << "allocation " << k;
   }
-  EXPECT_TRUE(opened);
-  EXPECT_GT(refused, 10);
 }
 
 }  // namespace

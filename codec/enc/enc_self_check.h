@@ -9,4 +9,8 @@ namespace mpca {
 // returns the decoded animation.
 Animation SelfCheck(const Animation& original, double target_error, EncodeResult* result);
 
+// Whether the decoder opens `bytes` (every table decoded, no frame): for a
+// rewrite of a self-checked file that changes no decoded value.
+bool FileOpens(const std::vector<uint8_t>& bytes);
+
 }  // namespace mpca

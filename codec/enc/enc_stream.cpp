@@ -188,7 +188,12 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
     if (used) *used = false;
     return std::vector<uint8_t>();
   };
-  if (modern && !mesh && !rans) return not_modern();
+  // Only the parts' maps (map references) can still take a modern tool
+  // when neither mesh prediction nor width 8 is on.
+  bool references_possible = false;
+  for (size_t i = 1; c.map_references && i < c.parts.size(); ++i)
+    references_possible |= c.parts[i].own_alignment;
+  if (modern && !mesh && !rans && !references_possible) return not_modern();
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const PartStream& p = c.parts[i];
     const uint8_t predictors = modern ? (mesh ? kPredictMesh : kPredictLinear) : max_predictor;
@@ -199,9 +204,6 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   // Without width 8 only the means and bases, and the parts' maps (map
   // references), can take a modern tool: when neither can, the rest is
   // not compressed for nothing.
-  bool references_possible = false;
-  for (size_t i = 1; c.map_references && i < c.parts.size(); ++i)
-    references_possible |= c.parts[i].own_alignment;
   if (modern && !rans && !(took && saved > 0) && !references_possible) return not_modern();
   std::vector<uint8_t> part_table;
   if (c.multipart) {
