@@ -64,8 +64,8 @@ QuantizedArray ReferencedMaps(const PartStream& p, const PartStream& source, uin
 
 // A fast stand-in for a run's coded size, for ranking references only: the
 // bit lengths of its residuals' zigzag codes under the better of the delta
-// and linear predictors (entropy counts for every pair of parts and run,
-// in every trial write, cost a tenth of a default encode).
+// and linear predictors (an entropy count for every pair of parts and run
+// cost several times more).
 double RunCost(const int32_t* x, uint32_t length) {
   auto bits = [](uint32_t residual) {
     const uint32_t z = (residual << 1) ^ uint32_t(int32_t(residual) >> 31);
@@ -85,38 +85,30 @@ struct MapReference {
   uint32_t mask = 0;
 };
 
-// The earlier part with maps of the same kind whose runs, subtracted, leave
-// part `i`'s maps the least RunCost (each run only where it saves), or
-// none. The cost ranks; the caller measures the winner against the plain
-// array.
+// The earlier part with maps of the same kind whose runs, subtracted as a
+// version 6 file stores them (ReferencedMaps), leave part `i`'s maps the
+// least RunCost, each run only where it saves; or none. The cost ranks;
+// the caller measures the winner against the plain array.
 MapReference ChooseMapReference(const StreamContents& c, size_t i) {
   const PartStream& p = c.parts[i];
-  const QuantizedArray& x = p.alignment;
-  const uint32_t length = x.run_length;
-  std::vector<double> own(x.runs);
+  const uint32_t runs = p.alignment.runs, length = p.alignment.run_length;
+  auto run_cost = [length](const QuantizedArray& a, uint32_t r) {
+    return RunCost(a.values.data() + size_t(r) * length, length);
+  };
+  std::vector<double> own(runs);
   double best_cost = 0;
-  for (uint32_t r = 0; r < x.runs; ++r) best_cost += own[r] = RunCost(x.values.data() + size_t(r) * length, length);
+  for (uint32_t r = 0; r < runs; ++r) best_cost += own[r] = run_cost(p.alignment, r);
   MapReference best;
-  std::vector<int32_t> d(length);
   for (size_t q = 0; q < i; ++q) {
     const PartStream& source = c.parts[q];
     if (!source.own_alignment || source.similarity != p.similarity) continue;
+    const QuantizedArray from = ReferencedMaps(p, source, (1u << runs) - 1);
     double cost = 8.0 * kMapReferenceBytes;
     uint32_t mask = 0;
-    for (uint32_t r = 0; r < x.runs; ++r) {
-      const int32_t* v = x.values.data() + size_t(r) * length;
-      const int32_t* y = source.alignment.values.data() + size_t(r) * length;
-      // The rescale by one product, not the spec's product and quotient
-      // per element (a division per element of every pair was most of
-      // this search): close enough to rank; ReferencedMaps is exact.
-      const double ratio = x.steps[r] > 0 ? double(source.alignment.steps[r]) / double(x.steps[r]) : 0.0;
-      for (uint32_t t = 0; t < length; ++t) {
-        const double p = std::floor(double(y[t]) * ratio + 0.5);
-        d[t] = int32_t(uint32_t(v[t]) - uint32_t(int64_t(std::max(-2147483648.0, std::min(2147483647.0, p)))));
-      }
-      const double from = RunCost(d.data(), length);
-      if (from < own[r]) mask |= 1u << r;
-      cost += std::min(from, own[r]);
+    for (uint32_t r = 0; r < runs; ++r) {
+      const double referenced = run_cost(from, r);
+      if (referenced < own[r]) mask |= 1u << r;
+      cost += std::min(referenced, own[r]);
     }
     if (mask && cost < best_cost) best_cost = cost, best = {uint32_t(q + 1), mask};
   }
