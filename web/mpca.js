@@ -969,7 +969,7 @@ function decodeModelStream(ctx, start, end, inner) {
         kept[index] = keep;
       }
       if (p.flags & 2) {
-        const planar = readQuantized(r, 7, M, budget, null, rans, reference, keep);
+        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep);
         const maps = budget.f32(12 * M);
         const q = new Float64Array(7);
         for (let k = 0; k < M; k++) {
@@ -980,7 +980,7 @@ function decodeModelStream(ctx, start, end, inner) {
         budget.release(4 * planar.length);
         p.maps = maps;
       } else {
-        const planar = readQuantized(r, 12, M, budget, null, rans, reference, keep);
+        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep);
         p.maps = planarToFrameMajor(planar, 12, M, budget);
       }
     }

@@ -270,18 +270,54 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
   return s;
 }
 
+// Each aligned part's map integers and steps while PALN is decoded, for
+// the parts after it that reference them (version 6); freed after PALN.
+struct MapIntegers {
+  Memory& memory;
+  int32_t** values = nullptr;
+  float** steps = nullptr;
+  uint32_t count = 0;
+  mpca_status Allocate(const Model& m) {
+    if (!(values = memory.Array<int32_t*>(m.part_count)) || !(steps = memory.Array<float*>(m.part_count)))
+      return memory.status();
+    count = m.part_count;
+    for (uint32_t p = 0; p < count; ++p) values[p] = nullptr, steps[p] = nullptr;
+    return MPCA_OK;
+  }
+  // Part p's arrays (entries runs of frames), once its quantized array has
+  // passed its checks, so that a forged part table without matching
+  // payload allocates nothing; its integers and steps are decoded into them.
+  mpca_status AllocatePart(uint32_t p, int entries, uint32_t frames, IntegerOutput* out) {
+    if (!(values[p] = memory.Array<int32_t>(uint64_t(entries) * frames)) || !(steps[p] = memory.Array<float>(entries)))
+      return memory.status();
+    *out = {values[p], steps[p]};
+    return MPCA_OK;
+  }
+  ~MapIntegers() {
+    for (uint32_t p = 0; p < count; ++p) memory.Free(values[p]), memory.Free(steps[p]);
+    memory.Free(values);
+    memory.Free(steps);
+  }
+};
+
 // Alignment maps for `frames` frames, stored per entry over time: twelve
 // affine entries, or seven similarity parameters expanded to matrices.
+// Version 6: `reference` predicts runs from an earlier part's maps, and
+// with `keep` part `part`'s integers and steps are kept for later parts.
 mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, bool rans, Memory& memory,
-                       float** out, const RunReference* reference = nullptr, const IntegerOutput* integers = nullptr) {
+                       float** out, const RunReference* reference = nullptr, MapIntegers* keep = nullptr,
+                       uint32_t part = 0) {
   const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
   if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans}); s != MPCA_OK) return s;
   float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
-  if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries))) {
+  IntegerOutput integers;
+  if (!by_entry || !(*out = memory.Array<float>(uint64_t(frames) * format::kAlignEntries)) ||
+      (keep && keep->AllocatePart(part, entries, frames, &integers) != MPCA_OK)) {
     memory.Free(by_entry);
     return memory.status();
   }
-  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans, reference, integers);
+  mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans, reference,
+                                       keep ? &integers : nullptr);
   if (s == MPCA_OK) {
     for (uint32_t f = 0; f < frames; ++f) {
       float* map = *out + uint64_t(f) * format::kAlignEntries;
@@ -312,34 +348,6 @@ mpca_status CheckMapReference(const Model& m, uint32_t part, uint32_t source, ui
   if (mask == 0 || mask >> entries) return MPCA_ERROR_MALFORMED;
   return MPCA_OK;
 }
-
-// Each aligned part's map integers and steps while PALN is decoded, for
-// the parts after it that reference them (version 6); freed after PALN.
-struct MapIntegers {
-  Memory& memory;
-  int32_t** values = nullptr;
-  float** steps = nullptr;
-  uint32_t count = 0;
-  mpca_status Allocate(const Model& m) {
-    if (!(values = memory.Array<int32_t*>(m.part_count)) || !(steps = memory.Array<float*>(m.part_count)))
-      return memory.status();
-    count = m.part_count;
-    for (uint32_t p = 0; p < count; ++p) values[p] = nullptr, steps[p] = nullptr;
-    return MPCA_OK;
-  }
-  // Part p's arrays, once its quantized array has passed its checks (so
-  // that a forged part table without matching payload allocates nothing).
-  mpca_status AllocatePart(uint32_t p, int entries, uint32_t frames) {
-    if (!(values[p] = memory.Array<int32_t>(uint64_t(entries) * frames)) || !(steps[p] = memory.Array<float>(entries)))
-      return memory.status();
-    return MPCA_OK;
-  }
-  ~MapIntegers() {
-    for (uint32_t p = 0; p < count; ++p) memory.Free(values[p]), memory.Free(steps[p]);
-    memory.Free(values);
-    memory.Free(steps);
-  }
-};
 
 }  // namespace
 
@@ -499,15 +507,8 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
             referenced = &reference;
           }
         }
-        if (map_references) {
-          const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
-          if ((s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans})) != MPCA_OK) return s;
-          if ((s = integers.AllocatePart(p, entries, frames)) != MPCA_OK) return s;
-        }
-        const IntegerOutput kept{map_references ? integers.values[p] : nullptr,
-                                 map_references ? integers.steps[p] : nullptr};
         if ((s = DecodeMaps(in, frames, similarity, rans, memory, &m->parts[p].alignment, referenced,
-                            map_references ? &kept : nullptr)) != MPCA_OK)
+                            map_references ? &integers : nullptr, p)) != MPCA_OK)
           return s;
         m->parts[p].stream_bytes += in.position() - before;
       }
