@@ -8,8 +8,10 @@ size with each coding tool switched off, so each tool's gain is measured
 rather than assumed. Tools: mesh prediction of means and bases
 (`--no-mesh-prediction`, version 4.0 files), rANS residual coding
 (`--no-rans`, version 5.0 files), map references in PALN
-(`--no-map-references`, version 6.0 files), and all off (the 1.0 and 2.0
-files of v0.3.0).
+(`--no-map-references`, version 6.0 files), table references, a rANS
+array coding with the tables an earlier array of its chunk left
+(`--no-table-references`, version 7.0 files), and all off (the 1.0 and
+2.0 files of v0.3.0).
 
     python3 bench/coding_tools.py build            # needs build/mpca-enc
     python3 bench/coding_tools.py build --no-write # print only
@@ -29,8 +31,8 @@ from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
 
 TARGETS = ["0.5", "0.1"]
 TOOLS = [("mesh prediction", ["--no-mesh-prediction"]), ("rANS", ["--no-rans"]),
-         ("map references", ["--no-map-references"]),
-         ("all", ["--no-mesh-prediction", "--no-rans", "--no-map-references"])]
+         ("map references", ["--no-map-references"]), ("table references", ["--no-table-references"]),
+         ("all", ["--no-mesh-prediction", "--no-rans", "--no-map-references", "--no-table-references"])]
 CHUNKS = ["TOPO", "ALGN", "PART", "MEAN", "BASE", "COEF", "PALN"]
 
 

@@ -7,13 +7,14 @@ the tables are what per-array adaptive or parametric models would save.
 
     python3 bench/entropy_split.py FILE.mpca [...]
 
-Reads version 1, 2, 4, 5 and 6 files (not version 3's windows). Only the
+Reads version 1, 2, 4, 5, 6 and 7 files (not version 3's windows). Only the
 Python standard library is used.
 """
 import struct
 import sys
 
 CONTEXTS = {0: 1, 1: 7, 2: 21}
+counts = {"own": 0, "reused": 0}  # width-8 arrays with their own tables, and reusing an earlier's
 ARRAY_CHUNKS = ("ALGN", "PART", "MEAN", "BASE", "COEF", "PALN")
 
 
@@ -28,6 +29,11 @@ def split_array(payload, at):
     if width != 8:
         return at + size, 0, 0, 0, size
     q = 1
+    if packed[0] == 3:  # version 7: an earlier array's tables, by one byte
+        q = 2
+        counts["reused"] += 1
+        return at + size, q, *raw_and_stream(packed, q, size)
+    counts["own"] += 1
     for _ in range(CONTEXTS[packed[0]]):
         used = packed[q]
         q += 1
@@ -35,9 +41,12 @@ def split_array(payload, at):
             continue
         for _ in range(used):
             q += 2 if packed[q] >= 128 else 1
-    table = q
-    raw = struct.unpack_from("<I", packed, q)[0]
-    return at + size, table, raw, size - table - 4 - raw, 0
+    return at + size, q, *raw_and_stream(packed, q, size)
+
+
+def raw_and_stream(packed, table, size):
+    raw = struct.unpack_from("<I", packed, table)[0]
+    return raw, size - table - 4 - raw, 0
 
 
 def split_file(path):
@@ -91,7 +100,9 @@ def main():
         for kind, (t, r, s, z) in rows.items():
             print(f"| {kind} | {t} | {r} | {s} | {z} |")
         tables = sum(v[0] for v in rows.values())
-        print(f"\nFrequency tables: {tables} bytes, {100.0 * tables / size:.1f} % of the file.\n")
+        print(f"\nFrequency tables: {tables} bytes, {100.0 * tables / size:.1f} % of the file; "
+              f"{counts['own']} rANS arrays with their own, {counts['reused']} reusing an earlier array's.\n")
+        counts.update(own=0, reused=0)
     return 0
 
 

@@ -161,6 +161,7 @@ struct ArrayUse {
   uint32_t chunk;
   uint8_t predictor, width;
   uint32_t reference_source = 0;  // version 6 PALN entries: their map reference
+  uint8_t rans_mode = 0;           // width 8: the payload's mode byte (3 to 5: an earlier array's tables)
 };
 uint16_t Major(const std::vector<uint8_t>& file) { return uint16_t(file[8] | file[9] << 8); }
 
@@ -184,10 +185,11 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
       in.Take(size_t(runs) * 4);
       const uint8_t predictor = in.U8();
       const uint8_t width = in.U8();
-      in.Take(in.U32());
+      const uint32_t size = in.U32();
+      const uint8_t* packed = in.Take(size);
       EXPECT_TRUE(in.ok());
       if (!in.ok()) break;
-      out.push_back({c.type, predictor, width, source});
+      out.push_back({c.type, predictor, width, source, width == format::kWidthRans && size ? packed[0] : uint8_t(0)});
     }
   }
   return out;
@@ -197,8 +199,9 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
 TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   // 1.0: predictors 0 and 1; 2.0: 0 to 2; 4.0: 0 to 2, and 3 in MEAN and
   // BASE arrays only; 5.0: as 4.0, and width 8 in any array; 6.0: as 5.0,
-  // and map references in PALN. Widths 0, 1, 2 and 4 everywhere. Files of
-  // every version the encoder writes.
+  // and map references in PALN; 7.0: as 6.0, and width-8 modes 3 to 5.
+  // Widths 0, 1, 2 and 4 everywhere. Files of every version the encoder
+  // writes.
   std::vector<std::vector<uint8_t>> files;
   for (corpus::Family f : {corpus::Family::kWaves, corpus::Family::kFlag, corpus::Family::kBiped}) {
     const Animation a = corpus::GenerateFamily(f, {16, 40, 30.0});
@@ -207,21 +210,26 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
         EncodeOptions o;
         o.mesh_prediction = mesh;
         o.rans_coding = rans;
+        o.table_references = false;
         files.push_back(EncodeMotion(a, o).bytes);  // parts
         o.method = Method::kPca;
         files.push_back(Encode(a, o).bytes);  // one part
       }
+    files.push_back(EncodeMotion(a, EncodeOptions()).bytes);  // the defaults: 7.0 where tables are reused
   }
   // A creature whose trial once took width 8 on its bases where the final
   // zstd level then won: it was labelled 4.0 with no array needing it.
   files.push_back(EncodeMotion(corpus::GenerateCreature({40, 16, 60, 30.0}), EncodeOptions()).bytes);
-  files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), EncodeOptions()).bytes);  // 6.0
+  EncodeOptions six;
+  six.table_references = false;
+  files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), six).bytes);  // 6.0
+  files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), EncodeOptions()).bytes);  // 7.0
   std::set<uint16_t> majors;
   int mesh_arrays = 0, rans_arrays = 0;
   for (const auto& file : files) {
     const uint16_t major = Major(file);
     majors.insert(major);
-    int uses = 0, coded = 0, referenced = 0;
+    int uses = 0, coded = 0, referenced = 0, reused = 0;
     for (const ArrayUse& u : Arrays(file)) {
       const bool vertex_array = u.chunk == format::kChunkMean || u.chunk == format::kChunkBases;
       const int allowed = major == 1 ? 1 : major >= 4 && vertex_array ? 3 : 2;
@@ -229,22 +237,25 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
       const bool width_ok = u.width == 0 || u.width == 1 || u.width == 2 || u.width == 4 ||
                             (major >= 5 && u.width == format::kWidthRans);
       EXPECT_TRUE(width_ok) << "width " << int(u.width) << " in version " << major;
+      if (u.width == format::kWidthRans) EXPECT_LE(int(u.rans_mode), major >= 7 ? 5 : 2) << "version " << major;
+      reused += u.width == format::kWidthRans && u.rans_mode >= 3 ? 1 : 0;
       uses += u.predictor == format::kPredictMesh ? 1 : 0;
       coded += u.width == format::kWidthRans ? 1 : 0;
       referenced += u.reference_source != 0 ? 1 : 0;
     }
-    // A 6.0 file is written only where some part's maps take a reference;
-    // a 5.0 file only where some array takes width 8 (and none a
-    // reference); a 4.0 file only where some array takes mesh prediction
-    // and none width 8.
-    EXPECT_LE(major, 6);
+    // A 7.0 file is written only where some array reuses tables; a 6.0
+    // file only where some part's maps take a reference; a 5.0 file only
+    // where some array takes width 8 (and none a reference); a 4.0 file
+    // only where some array takes mesh prediction and none width 8.
+    EXPECT_LE(major, 7);
+    if (major == 7) EXPECT_GT(reused, 0);
     if (major == 6) EXPECT_GT(referenced, 0);
     if (major == 5) EXPECT_GT(coded, 0);
     if (major == 4) EXPECT_GT(uses, 0);
     mesh_arrays += uses;
     rans_arrays += coded;
   }
-  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5, 6}));
+  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5, 6, 7}));
   EXPECT_GT(mesh_arrays, 0);
   EXPECT_GT(rans_arrays, 0);
 }
@@ -344,6 +355,7 @@ TEST(MeshPredictor, Version4And5FilesMeetTheTargetAgainstTheInput) {
     EncodeOptions o;
     o.target_error = 0.2;
     o.rans_coding = rans;
+    o.table_references = false;  // version 7: table_reference_test
     const EncodeResult r = parts ? EncodeMotion(a, o) : EncodePca(a, o);
     const int major = rans ? 5 : 4;
     ASSERT_EQ(Major(r.bytes), major);
@@ -550,6 +562,7 @@ TEST(CodingTools, RansMakesCorpusFilesSmaller) {
   EncodeOptions o;
   o.target_error = 0.1;
   o.map_references = false;
+  o.table_references = false;
   ExpectSmallerWith(o, [](EncodeOptions* x) { x->rans_coding = false; }, 5, 0.98);
 }
 
@@ -561,12 +574,35 @@ TEST(CodingTools, MapReferencesMakeChickenCrossingSmaller) {
   const Animation a = io::ReadAnimation(test::SharedCorpus() + "/chickenCrossing/chickenCrossing.pc2", {});
   EncodeOptions o;
   o.target_error = 0.1;
+  o.table_references = false;  // a 6.0 file
   const EncodeResult with = Encode(a, o);
   o.map_references = false;
   const EncodeResult without = Encode(a, o);
   ASSERT_TRUE(with.target_met && without.target_met);
   EXPECT_EQ(Major(with.bytes), 6);
   EXPECT_LE(double(with.bytes.size()), 0.96 * double(without.bytes.size()));
+  const Animation back = DecodeAnimation(with.bytes, "chickenCrossing");
+  EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, 0.1);
+}
+
+TEST(CodingTools, TableReferencesBringChickenCrossingToIssue14sGoal) {
+  MPCA_REQUIRE_CORPUS();
+  // Its 24 parts' arrays of each chunk share their statistics: reusing the
+  // tables an earlier array left measured 0.933 of the size without at
+  // 0.1 % (bench/results.md "Coding tools"), a 7.0 file, and the default
+  // file at 0.549 bits per vertex per frame, issue 14's goal being 0.55.
+  // Lossless: table_reference_test checks the frames are the same.
+  const Animation a = io::ReadAnimation(test::SharedCorpus() + "/chickenCrossing/chickenCrossing.pc2", {});
+  EncodeOptions o;
+  o.target_error = 0.1;
+  const EncodeResult with = Encode(a, o);
+  o.table_references = false;
+  const EncodeResult without = Encode(a, o);
+  ASSERT_TRUE(with.target_met && without.target_met);
+  EXPECT_EQ(Major(with.bytes), 7);
+  EXPECT_LE(double(with.bytes.size()), 0.96 * double(without.bytes.size()));
+  const double bpvf = 8.0 * double(with.bytes.size()) / (double(a.vertex_count) * a.frame_count);
+  EXPECT_LE(bpvf, 0.55);
   const Animation back = DecodeAnimation(with.bytes, "chickenCrossing");
   EXPECT_LE(MeasureError(a, back.positions.data()).kg_percent, 0.1);
 }
@@ -583,16 +619,19 @@ void ExpectNoLargerThanWithToolsOff(const Animation& a, const std::string& name)
   EncodeOptions o;
   const EncodeResult with = Encode(a, o);
   ASSERT_TRUE(with.target_met) << name;
-  EncodeOptions no_rans = o, no_mesh = o, no_references = o;
+  EncodeOptions no_rans = o, no_mesh = o, no_references = o, no_tables = o;
   no_rans.rans_coding = false;
   no_mesh.mesh_prediction = false;
   no_references.map_references = false;
-  for (const EncodeOptions& off : {no_rans, no_mesh, no_references}) {
+  no_tables.table_references = false;
+  for (const EncodeOptions& off : {no_rans, no_mesh, no_references, no_tables}) {
     const EncodeResult without = Encode(a, off);
     ASSERT_TRUE(without.target_met) << name;
     EXPECT_LE(double(with.bytes.size()), 1.005 * double(without.bytes.size()))
-        << name << (!off.rans_coding ? " without rANS" : !off.mesh_prediction ? " without mesh prediction"
-                                                                              : " without map references");
+        << name << (!off.rans_coding        ? " without rANS"
+                    : !off.mesh_prediction  ? " without mesh prediction"
+                    : !off.map_references   ? " without map references"
+                                            : " without table references");
   }
 }
 

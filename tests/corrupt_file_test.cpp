@@ -96,12 +96,18 @@ TEST_P(EachFile, EveryBitFlipIsRefusedWithCrcChecking) {
       if (i == 10 || i == 11) continue;
       // A 4.0 file relabelled 5.0 is a valid 5.0 file: version 5 only adds
       // width 8 to version 4 (spec section 2). So is a 4.0 or 5.0 file
-      // without PALN relabelled 6.0: version 6 changes only PALN.
+      // without PALN relabelled 6.0: version 6 changes only PALN; and a 6.0
+      // file, or a 5.0 file without PALN, relabelled 7.0: version 7 only
+      // adds width-8 modes 3 to 5 to version 6.
       if (i == 8 && file[8] == 4 && bad[8] == 5) {
         EXPECT_EQ(s, MPCA_OK);
         continue;
       }
       if (i == 8 && (file[8] == 4 || file[8] == 5) && bad[8] == 6 && !has_part_maps) {
+        EXPECT_EQ(s, MPCA_OK);
+        continue;
+      }
+      if (i == 8 && bad[8] == 7 && (file[8] == 6 || (file[8] == 5 && !has_part_maps))) {
         EXPECT_EQ(s, MPCA_OK);
         continue;
       }
@@ -315,12 +321,13 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
                          ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca", "flag-v4.0.mpca",
                                            "waves-parts-v4.0.mpca", "quadruped-r12f40-v5.0.mpca", "biped-r16f60-maps-v5.0.mpca",
-                                           "crossing-r16f60-maps-v6.0.mpca"),
+                                           "crossing-r16f60-maps-v6.0.mpca", "crossing-r24f60-tables-v7.0.mpca"),
                          [](const auto& info) {
                            const std::string name = info.param;
                            const std::string v = name.substr(name.rfind("-v") + 2, 1);
                            return "v" + v + (v == "1" || v == "2" ? ""
-                                             : name.find("parts") != std::string::npos ? "_parts" : name.find("maps") != std::string::npos ? "_maps" : "_one_part");
+                                             : name.find("parts") != std::string::npos ? "_parts" : name.find("maps") != std::string::npos ? "_maps"
+                                             : name.find("tables") != std::string::npos ? "_tables" : "_one_part");
                          });
 
 // Where spec and decoder disagreed (issue 11), the spec's rule, each case

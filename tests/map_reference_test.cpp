@@ -24,6 +24,7 @@
 #include "io/file_util.h"
 #include "mpca/mpca.h"
 #include "tests/chunk_edit.h"
+#include "tests/failing_allocator.h"
 #include "tests/test_support.h"
 
 using namespace mpca;
@@ -125,6 +126,7 @@ const Encoded& Files() {
   static const Encoded files = [] {
     const Animation a = corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0});
     EncodeOptions o;
+    o.table_references = false;  // a 6.0 file against a 5.0 one
     Encoded e;
     e.with = EncodeMotion(a, o).bytes;
     o.map_references = false;
@@ -147,17 +149,10 @@ TEST(MapReferences, FilesDecodeExactlyAsWithoutThemAndAreSmaller) {
   EXPECT_LT(f.with.size(), f.without.size());
   // The references are lossless: the same integers, so the same maps and
   // frames, bit for bit, as the file that codes every part's maps alone.
-  const Animation x = DecodeAnimation(f.with, "with"), y = DecodeAnimation(f.without, "without");
-  ASSERT_EQ(x.positions.size(), y.positions.size());
-  EXPECT_EQ(std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(float)), 0);
+  test::ExpectSameFrames(f.with, f.without);
 }
 
-mpca_status Open(const std::vector<uint8_t>& file) {
-  mpca_decoder* d = nullptr;
-  const mpca_status s = mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d);
-  mpca_decoder_destroy(d);
-  return s;
-}
+mpca_status Open(const std::vector<uint8_t>& file) { return test::OpenStatus(file); }
 
 // The file with the map reference at `offset` of PALN set to (source, mask).
 std::vector<uint8_t> WithReference(size_t offset, uint32_t source, uint16_t mask) {
@@ -282,29 +277,6 @@ TEST(MapReferences, ASourceWithoutMapsOrOfAnotherKindIsMalformed) {
   EXPECT_EQ(Open(test::JoinChunks(wide)), MPCA_ERROR_MALFORMED);
 }
 
-// An allocator that refuses its k-th request: every block the decoder
-// draws, the map integers among them, fails once in turn.
-struct FailingAllocator {
-  uint64_t requests = 0, fail_at = UINT64_MAX, live = 0;
-  mpca_allocator hook() {
-    return {this,
-            [](void* self, size_t size) -> void* {
-              auto* t = static_cast<FailingAllocator*>(self);
-              if (++t->requests == t->fail_at) return nullptr;
-              auto* block = static_cast<size_t*>(std::malloc(size + 16));
-              if (!block) return nullptr;
-              block[0] = size;
-              ++t->live;
-              return block + 2;
-            },
-            [](void* self, void* p) {
-              if (!p) return;
-              --static_cast<FailingAllocator*>(self)->live;
-              std::free(static_cast<size_t*>(p) - 2);
-            }};
-  }
-};
-
 // Every allocation of opening a 6.0 file refused in turn: each open fails
 // cleanly (OUT_OF_MEMORY) with every block given back, and with no refusal
 // it opens. So the map integers are drawn through the caller's allocator
@@ -312,24 +284,7 @@ struct FailingAllocator {
 TEST(MapReferences, EveryRefusedAllocationFailsCleanly) {
   const std::vector<uint8_t> file =
       io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/crossing-r16f60-maps-v6.0.mpca");
-  FailingAllocator all;
-  mpca_allocator hook = all.hook();
-  mpca_decoder* d = nullptr;
-  ASSERT_EQ(mpca_decoder_create(file.data(), file.size(), &hook, nullptr, &d), MPCA_OK);
-  mpca_decoder_destroy(d);
-  ASSERT_EQ(all.live, 0u);
-  const uint64_t requests = all.requests;
-  ASSERT_GT(requests, 20u);
-  for (uint64_t k = 1; k <= requests; ++k) {
-    FailingAllocator t;
-    t.fail_at = k;
-    mpca_allocator failing = t.hook();
-    d = nullptr;
-    const mpca_status s = mpca_decoder_create(file.data(), file.size(), &failing, nullptr, &d);
-    mpca_decoder_destroy(d);
-    EXPECT_EQ(s, MPCA_ERROR_OUT_OF_MEMORY) << "allocation " << k << " of " << requests;
-    EXPECT_EQ(t.live, 0u) << "allocation " << k;
-  }
+  test::ExpectEveryRefusedAllocationFailsCleanly(file);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include "tests/test_support.h"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "codec/enc/decode_animation.h"
 #include "corpus/generator.h"
 
 namespace fs = std::filesystem;
@@ -68,6 +70,12 @@ size_t VerticesNearerToAnother(const Animation& input, const float* decoded_fram
       }
   }
   return nearer;
+}
+
+void ExpectSameFrames(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  const Animation x = DecodeAnimation(a, "first"), y = DecodeAnimation(b, "second");
+  ASSERT_EQ(x.positions.size(), y.positions.size());
+  EXPECT_EQ(std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(float)), 0);
 }
 
 }  // namespace mpca::test

@@ -47,6 +47,18 @@ struct TrackingAllocator {
   }
 };
 
+// The status of opening `file` through the C API (the decoder destroyed).
+inline mpca_status OpenStatus(const std::vector<uint8_t>& file) {
+  mpca_decoder* d = nullptr;
+  const mpca_status s = mpca_decoder_create(file.data(), file.size(), nullptr, nullptr, &d);
+  mpca_decoder_destroy(d);
+  return s;
+}
+
+// Two files decode to the same frames, bit for bit (a lossless coding
+// tool against the same encode without it).
+void ExpectSameFrames(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b);
+
 // Names of the corpus entries in manifest.json (empty without the corpus).
 std::vector<std::string> CorpusEntries();
 

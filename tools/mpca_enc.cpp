@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   bool no_mesh_prediction = false;
   app.add_flag("--no-mesh-prediction", no_mesh_prediction,
                "do not predict means and bases from their mesh neighbours (default: used where it is smaller, a "
-               "version 4.0, 5.0 or 6.0 file; with --no-rans too, a 1.0 or 2.0 file that decoders of mpca 0.3 read)");
+               "version 4.0 to 7.0 file; with --no-rans too, a 1.0 or 2.0 file that decoders of mpca 0.3 read)");
   bool no_rans = false;
   app.add_flag("--no-rans", no_rans,
                "code residuals with zstd only, not rANS (default: rANS in every array where it is smaller, a version "
@@ -76,6 +76,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-map-references", no_map_references,
                "motion: code every part's maps on their own, not from an earlier part's (default: from the earlier part "
                "that predicts them best where PALN is smaller for it, a version 6.0 file)");
+  bool no_table_references = false;
+  app.add_flag("--no-table-references", no_table_references,
+               "code every rANS array with its own frequency tables, not an earlier array's (default: an earlier "
+               "array's of the same chunk where that is smaller, a version 7.0 file)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -131,6 +135,7 @@ int main(int argc, char** argv) {
     options.mesh_prediction = !no_mesh_prediction;
     options.rans_coding = !no_rans;
     options.map_references = !no_map_references;
+    options.table_references = !no_table_references;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

@@ -1,5 +1,5 @@
 // mpca.js: an independent decoder of the mpca animated-mesh bitstream
-// (versions 1.0 to 6.0), written from spec/mpca_format.md alone.
+// (versions 1.0 to 7.0), written from spec/mpca_format.md alone.
 // ES module; runs in Node (>= 18) and in browsers. Dependencies: fzstd (zstd
 // frames) and a Draco decoder module (draco3d, or the one three.js ships).
 //
@@ -386,23 +386,103 @@ class Budget {
 // ---------------------------------------------------------------------------
 // Quantized array (section 3)
 
+// Version 7 (section 3.1, "Tables left for later arrays"): the token counts,
+// per mode 2 context, of the last 16 width-8 arrays of one chunk.
+const HISTORY_BYTES = 16 * 21 * 59 * 4;
+export class TableHistory {
+  constructor(budget) {
+    this.budget = budget;
+    this.count = 0; // width-8 arrays of the chunk so far
+    this.ring = null;
+  }
+  reserve() {
+    if (!this.ring) {
+      this.budget.charge(HISTORY_BYTES);
+      this.ring = new Array(16);
+    }
+  }
+  push(counts) {
+    this.ring[this.count % 16] = counts;
+    this.count++;
+  }
+  release() {
+    if (this.ring) this.budget.release(HISTORY_BYTES);
+    this.ring = null;
+  }
+}
+
+// floor(a / b) for integers a, b below 2^53 (a float quotient can round up
+// to the next integer).
+function floorDiv(a, b) {
+  let q = Math.floor(a / b);
+  if (q * b > a) q--;
+  else if ((q + 1) * b <= a) q++;
+  return q;
+}
+
+// The table for one context from the merged counts N (59 entries): w = 8N + 1
+// normalised to 4096 as section 3.1 gives it.
+function leftTable(N, out, at) {
+  const w = new Array(59);
+  let W = 0;
+  for (let t = 0; t < 59; t++) W += (w[t] = 8 * N[t] + 1);
+  let sum = 0;
+  for (let t = 0; t < 59; t++) {
+    const f = Math.max(1, floorDiv(w[t] * 4096, W));
+    out[at + t] = f;
+    sum += f;
+  }
+  const order = [];
+  for (let t = 0; t < 59; t++) order.push(t);
+  order.sort((a, b) => w[b] - w[a] || a - b);
+  let r = 4096 - sum;
+  if (r > 0) out[at + order[0]] += r;
+  for (let i = 0; r < 0; i = (i + 1) % 59) {
+    if (out[at + order[i]] > 1) out[at + order[i]]--, r++;
+  }
+}
+
 // Width 8 (section 3.1): the R x L zigzag codes of the rANS payload
-// bytes[start, end), as a Uint32Array; every defect is ENTROPY. Exported
-// for web/test/rans.test.mjs only (not part of the API).
-export function ransCodes(bytes, start, end, R, L, budget) {
+// bytes[start, end), as a Uint32Array; every defect is ENTROPY. `history`
+// (a TableHistory, version 7): modes 3 to 5 allowed, and this array's
+// counts added to it. Exported for web/test/rans.test.mjs only (not part of
+// the API).
+export function ransCodes(bytes, start, end, R, L, budget, history = null) {
   let p = start;
   const byte = () => {
     if (p >= end) fail(Status.ENTROPY, 'rANS payload cut short');
     return bytes[p++];
   };
-  const mode = byte();
-  if (mode > 2) fail(Status.ENTROPY, `rANS mode ${mode}`);
+  let mode = byte();
+  const left = history !== null && mode >= 3 && mode <= 5;
+  if (mode > 2 && !left) fail(Status.ENTROPY, `rANS mode ${mode}`);
+  if (left) mode -= 3;
   const C = mode === 0 ? 1 : mode === 1 ? 7 : 21;
   budget.charge(4096 * C);
   const slots = new Uint8Array(4096 * C);
   const freq = new Uint16Array(59 * C), first = new Uint16Array(59 * C);
   const used = new Uint8Array(C);
-  for (let c = 0; c < C; c++) {
+  if (left) {
+    const source = byte();
+    if (source === 0 || source > 16 || source > history.count) fail(Status.ENTROPY, `rANS table source ${source}`);
+    const counts = history.ring[(history.count - source) % 16];
+    for (let d = 0; d < C; d++) {
+      const N = new Array(59).fill(0);
+      for (let c = 0; c < 21; c++) {
+        if ((mode === 0 ? 0 : mode === 1 ? c % 7 : c) !== d) continue;
+        for (let t = 0; t < 59; t++) N[t] += counts[59 * c + t];
+      }
+      leftTable(N, freq, 59 * d);
+      let cum = 0;
+      for (let t = 0; t < 59; t++) {
+        first[59 * d + t] = cum;
+        slots.fill(t, 4096 * d + cum, 4096 * d + cum + freq[59 * d + t]);
+        cum += freq[59 * d + t];
+      }
+      used[d] = 1;
+    }
+  }
+  for (let c = 0; c < C && !left; c++) {
     const n = byte();
     if (n === 255 && c > 0) { // context c shares context c - 1's table
       used[c] = used[c - 1];
@@ -438,20 +518,22 @@ export function ransCodes(bytes, start, end, R, L, budget) {
   const rawBits = 8 * rawSize;
   let bit = 0;
   const codes = new Uint32Array(R * L);
+  if (history) history.reserve();
+  const counted = history ? new Uint32Array(21 * 59) : null; // per mode 2 context
   for (let run = 0; run < R; run++) {
     let t1 = 0, t2 = 0;
     for (let j = 0; j < L; j++) {
-      let c = 0;
-      if (mode >= 1) {
-        const s = Math.min(t1, 15) + Math.min(t2, 15);
-        c = s <= 2 ? s : s <= 4 ? 3 : s <= 7 ? 4 : s <= 11 ? 5 : 6;
-        if (mode === 2 && run > 0) {
-          // the token of the same element in the run before
-          const za = codes[(run - 1) * L + j];
-          const ta = za < 32 ? za : 26 + (32 - Math.clz32(za));
-          c += ta === 0 ? 0 : ta <= 2 ? 7 : 14;
-        }
+      // The mode 2 context; modes 1 and 0 use its first part, or none.
+      const s = Math.min(t1, 15) + Math.min(t2, 15);
+      const near = s <= 2 ? s : s <= 4 ? 3 : s <= 7 ? 4 : s <= 11 ? 5 : 6;
+      let c2 = near;
+      if ((mode === 2 || history) && run > 0) {
+        // the token of the same element in the run before
+        const za = codes[(run - 1) * L + j];
+        const ta = za < 32 ? za : 26 + (32 - Math.clz32(za));
+        c2 += ta === 0 ? 0 : ta <= 2 ? 7 : 14;
       }
+      const c = mode === 0 ? 0 : mode === 1 ? near : c2;
       if (!used[c]) fail(Status.ENTROPY, `rANS context ${c} has no table`);
       const slot = x & 4095;
       const t = slots[4096 * c + slot];
@@ -469,6 +551,7 @@ export function ransCodes(bytes, start, end, R, L, budget) {
         z = 2 ** n + extra;
       }
       codes[run * L + j] = z;
+      if (counted) counted[59 * c2 + t]++;
       t2 = t1;
       t1 = t;
     }
@@ -476,6 +559,7 @@ export function ransCodes(bytes, start, end, R, L, budget) {
   if (x !== 0x800000 || p !== end) fail(Status.ENTROPY, 'rANS stream does not end where its state does');
   if (rawSize !== Math.ceil(bit / 8)) fail(Status.ENTROPY, 'rANS extra bits of the wrong size');
   if (bit % 8 && (bytes[raw + (bit >>> 3)] >>> (bit % 8)) !== 0) fail(Status.ENTROPY, 'rANS padding bits not zero');
+  if (history) history.push(counted);
   budget.release(4096 * C);
   return codes;
 }
@@ -487,7 +571,8 @@ export function ransCodes(bytes, start, end, R, L, budget) {
 // source part's integers and steps, whose runs in mask predict this array's.
 // `keep`: an object that receives this array's integers and steps (still
 // charged to budget; the caller releases 4·R·(L + 1) bytes).
-function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = null) {
+// `tables`: the chunk's TableHistory in a version 7 file, else null.
+function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = null, tables = null) {
   const runs = r.u32();
   const runLength = r.u32();
   if (runs !== R || runLength !== L) fail(Status.MALFORMED, `quantized array is ${runs}x${runLength}, expected ${R}x${L}`);
@@ -523,7 +608,7 @@ function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = nul
     checkSteps(); // the rANS payload is examined only as it is decoded
     budget.charge(4 * count); // the table, before the scratch
     budget.charge(4 * count); // the codes (scratch, released once they are values)
-    codes = ransCodes(r.bytes, packedStart, packedEnd, R, L, budget);
+    codes = ransCodes(r.bytes, packedStart, packedEnd, R, L, budget, tables);
     budget.release(4 * count);
   } else {
     const expected = count * width;
@@ -859,7 +944,7 @@ function similarityMap(q, out, at) {
 // ctx: { bytes, view, budget, limits, draco, inner: null | {N, T, fps, M} , tris }
 function decodeModelStream(ctx, start, end, inner) {
   const { bytes, view, budget, limits } = ctx;
-  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 6);
+  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 7);
   if (inner && major === 3) fail(Status.MALFORMED, 'a version 3 stream inside a window');
   const chunks = walkChunks(bytes, start + 12, end, KNOWN_TYPES, null, null);
   const byType = new Map();
@@ -870,7 +955,9 @@ function decodeModelStream(ctx, start, end, inner) {
   const parts2 = major === 2 || major >= 4;
   const rans = major >= 5; // width 8 in any array (section 3.1)
   const references = major >= 6; // PALN map references (section 4.9)
+  const history = () => (major >= 7 ? new TableHistory(budget) : null); // width 8 modes 3 to 5
   ctx.rans = rans;
+  ctx.history = history;
   const required = inner ? ['HEAD', 'MEAN', 'BASE', 'COEF'] : ['HEAD', 'TOPO', 'MEAN', 'BASE', 'COEF'];
   if (parts2) required.push('PART');
   for (const t of required) if (!byType.has(t)) fail(Status.MISSING_CHUNK, `no ${t} chunk`);
@@ -916,6 +1003,7 @@ function decodeModelStream(ctx, start, end, inner) {
   if (major >= 4) {
     nb = ctx.neighbours || (ctx.neighbours = buildNeighbours(N, tris, budget));
   }
+  const meanTables = history(), baseTables = history(), coefTables = history();
   const rMean = new Reader(bytes, view, byType.get('MEAN').start, byType.get('MEAN').end);
   const rBase = new Reader(bytes, view, byType.get('BASE').start, byType.get('BASE').end);
   const rCoef = new Reader(bytes, view, byType.get('COEF').start, byType.get('COEF').end);
@@ -926,14 +1014,15 @@ function decodeModelStream(ctx, start, end, inner) {
       budget.addWork(3 * (p.k + 1) * lists.pairs);
       mesh = { lists };
     }
-    const mean = readQuantized(rMean, 3, p.n, budget, mesh, rans);
+    const mean = readQuantized(rMean, 3, p.n, budget, mesh, rans, null, null, meanTables);
     p.mean = planarToInterleaved(mean, 1, p.n, budget)[0];
-    const base = readQuantized(rBase, 3 * p.k, p.n, budget, mesh, rans);
+    const base = readQuantized(rBase, 3 * p.k, p.n, budget, mesh, rans, null, null, baseTables);
     p.bases = planarToInterleaved(base, p.k, p.n, budget);
     if (mesh) budget.release(mesh.lists.bytes);
-    const coef = readQuantized(rCoef, p.k, M, budget, null, rans);
+    const coef = readQuantized(rCoef, p.k, M, budget, null, rans, null, null, coefTables);
     p.coefficients = planarToFrameMajor(coef, p.k, M, budget);
   }
+  for (const h of [meanTables, baseTables, coefTables]) if (h) h.release();
   rMean.expectEnd('MEAN');
   rBase.expectEnd('BASE');
   rCoef.expectEnd('COEF');
@@ -945,6 +1034,7 @@ function decodeModelStream(ctx, start, end, inner) {
   if (pc) {
     const r = new Reader(bytes, view, pc.start, pc.end);
     const kept = new Array(parts.length).fill(null); // version 6: each aligned part's integers
+    const mapTables = history();
     for (let index = 0; index < parts.length; index++) {
       const p = parts[index];
       if (!(p.flags & 1)) continue;
@@ -969,7 +1059,7 @@ function decodeModelStream(ctx, start, end, inner) {
         kept[index] = keep;
       }
       if (p.flags & 2) {
-        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep);
+        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep, mapTables);
         const maps = budget.f32(12 * M);
         const q = new Float64Array(7);
         for (let k = 0; k < M; k++) {
@@ -980,11 +1070,12 @@ function decodeModelStream(ctx, start, end, inner) {
         budget.release(4 * planar.length);
         p.maps = maps;
       } else {
-        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep);
+        const planar = readQuantized(r, R, M, budget, null, rans, reference, keep, mapTables);
         p.maps = planarToFrameMajor(planar, 12, M, budget);
       }
     }
     for (const k of kept) if (k) budget.release(4 * (k.values.length + k.steps.length));
+    if (mapTables) mapTables.release();
     r.expectEnd('PALN');
   }
   for (const p of parts) if (!p.maps) p.maps = globalMaps;
@@ -1050,8 +1141,10 @@ function readPartTable(ctx, c, N, M, K) {
   if (ksum !== K) fail(Status.MALFORMED, 'the parts\' component counts do not sum to K');
   if (total < N) fail(Status.MALFORMED, 'fewer memberships than vertices');
   budget.charge(8 * total);
-  const ids = readQuantized(r, 1, total, budget, null, ctx.rans);
-  const weights = readQuantized(r, 1, total, budget, null, ctx.rans);
+  const partTables = ctx.history();
+  const ids = readQuantized(r, 1, total, budget, null, ctx.rans, null, null, partTables);
+  const weights = readQuantized(r, 1, total, budget, null, ctx.rans, null, null, partTables);
+  if (partTables) partTables.release();
   r.expectEnd('PART');
   // ids: integers in [0, N), distinct within a part
   budget.charge(4 * N);
@@ -1653,7 +1746,7 @@ export async function createDecoder(bytes, options = {}) {
 function openSync(bytes, limits, draco) {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const ctx = { bytes, view, limits, budget: new Budget(limits), draco, tris: null, neighbours: null };
-  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 6);
+  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 7);
   let head, tris, metadata, windowsInternal, aligned, K, partCount, method;
   if (major === 3) {
     const f = decodeWindowedFile(ctx);

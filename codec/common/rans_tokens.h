@@ -18,6 +18,7 @@
 // which split each of the seven (mode 2: 21 tables). On chickenCrossing's
 // single-pass bases mode 2 measured 2.4 % under mode 1, tables included.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 
 namespace mpca::rans {
@@ -32,6 +33,58 @@ inline constexpr uint32_t kMaxContexts = 21;
 // A table's `used` byte of 255: the context codes with the previous
 // context's table (contexts that do not pay for a table of their own).
 inline constexpr uint8_t kSharedTable = 255;
+
+// Version 7 (modes 3 to 5): an array codes, in the contexts of mode 0, 1
+// or 2, with the tables one of the last kTableSources width-8 arrays of its
+// chunk left (HistoryTable of that array's token counts) instead of its own.
+// Why: a file of many parts has many small arrays of like statistics (the
+// parts' maps, means, bases), whose own tables measured 7 % of
+// chickenCrossing at 0.1 %; tables made from the counts an earlier array
+// leaves cost a mode and a source byte, and follow each array's statistics
+// along the chunk.
+inline constexpr uint8_t kReferenceMode = 3;  // modes 3, 4, 5: contexts of mode 0, 1, 2
+inline constexpr uint32_t kTableSources = 16;
+
+// Frequencies summing to kProbScale from `counts` (some nonzero; each
+// below 2^50): each token its share of kProbScale rounded down, at least 1
+// where its count is nonzero; what is left over goes to the most frequent
+// token, and what is over is taken one at a time from the tokens in order of
+// decreasing count that have more than 1, round and round. Ties in that
+// order go to the lower token. The encoder's own tables are made this way,
+// and (version 7) both sides make each array's history tables this way.
+template <typename F>
+void NormalizeCounts(const uint64_t* counts, F* freq) {
+  uint64_t total = 0;
+  for (uint32_t t = 0; t < kTokenCount; ++t) total += counts[t];
+  int64_t sum = 0;
+  for (uint32_t t = 0; t < kTokenCount; ++t) {
+    const uint64_t share = counts[t] * kProbScale / total;
+    freq[t] = F(counts[t] == 0 ? 0 : share > 0 ? share : 1);
+    sum += int64_t(freq[t]);
+  }
+  uint32_t order[kTokenCount];
+  for (uint32_t t = 0; t < kTokenCount; ++t) order[t] = t;
+  std::stable_sort(order, order + kTokenCount, [&](uint32_t a, uint32_t b) { return counts[a] > counts[b]; });
+  int64_t diff = int64_t(kProbScale) - sum;
+  if (diff > 0) freq[order[0]] = F(freq[order[0]] + uint32_t(diff));
+  // At most 59 tokens of at least 1 each always fit in 4096.
+  for (uint32_t i = 0; diff < 0; i = (i + 1) % kTokenCount)
+    if (freq[order[i]] > 1) freq[order[i]] = F(freq[order[i]] - 1), ++diff;
+}
+
+// Version 7: a table an array leaves for later arrays of its chunk, from
+// `counts`, its tokens counted over the mode 2 contexts that make up one
+// context of the reusing array's mode: NormalizeCounts of kHistoryWeight x
+// count + 1 for every token, so that every context has a table and tokens
+// the earlier array did not have can still be coded. The weight measured
+// best of 4, 8, 16 and 32 on chickenCrossing at 0.1 % and 0.5 %.
+inline constexpr uint64_t kHistoryWeight = 8;
+template <typename F>
+void HistoryTable(const uint64_t* counts, F* freq) {
+  uint64_t weighted[kTokenCount];
+  for (uint32_t t = 0; t < kTokenCount; ++t) weighted[t] = kHistoryWeight * counts[t] + 1;
+  NormalizeCounts(weighted, freq);
+}
 
 // Bit length of z > 0.
 inline uint32_t BitLength(uint32_t z) {

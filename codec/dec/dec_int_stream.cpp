@@ -125,7 +125,8 @@ mpca_status CheckQuantizedArray(format::ByteReader in, uint32_t runs, uint32_t r
 
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
                                  Memory& memory, float* out, const MeshLists* mesh, bool rans,
-                                 const RunReference* reference, const IntegerOutput* integers) {
+                                 const RunReference* reference, const IntegerOutput* integers,
+                                 RansHistory* history) {
   if ((reference || integers) && mesh) return MPCA_ERROR_MALFORMED;  // only PALN arrays reference (a caller's error)
   Layout l;
   if (mpca_status s = ReadLayout(in, runs, run_length, {mesh != nullptr, rans}, &l); s != MPCA_OK) return s;
@@ -154,7 +155,8 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
     uint32_t* codes = memory.Array<uint32_t>(count);
     scratch.p = codes;
     if (!codes) return memory.status();
-    if (mpca_status s = RansUnpack(l.packed, l.packed_size, runs, run_length, memory, codes); s != MPCA_OK)
+    if (mpca_status s = RansUnpack(l.packed, l.packed_size, runs, run_length, memory, codes, history);
+        s != MPCA_OK)
       return s;
     return Reconstruct(runs, run_length, predictor, mesh, step, reference, integers, memory, out,
                        [codes](uint64_t index) { return codes[index]; });

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "codec/dec/dec_memory.h"
+#include "codec/dec/dec_rans.h"
 #include "format/byte_reader.h"
 
 namespace mpca::dec {
@@ -46,10 +47,13 @@ struct IntegerOutput {
 // Reads a quantized array whose shape the header already fixed and writes
 // out[r * run_length + i] = q * step[r] into `out` (runs * run_length floats).
 // Predictor 3 is accepted only with `mesh` (a version 4, 5 or 6 MEAN or BASE
-// array), width 8 only with `rans` (version 5 or 6).
+// array), width 8 only with `rans` (version 5 and later). With `history`
+// (version 7: the chunk's width-8 arrays so far) a width-8 array may code
+// with an earlier one's tables, and is added to it.
 mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t run_length,
                                  Memory& memory, float* out, const MeshLists* mesh = nullptr, bool rans = false,
-                                 const RunReference* reference = nullptr, const IntegerOutput* integers = nullptr);
+                                 const RunReference* reference = nullptr, const IntegerOutput* integers = nullptr,
+                                 RansHistory* history = nullptr);
 
 // The checks of DecodeQuantizedArray that need no memory, on a copy of the
 // reader: callers run it before allocating the array's destination, so

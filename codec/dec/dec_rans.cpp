@@ -32,13 +32,52 @@ bool Frequency(format::ByteReader& in, uint32_t* v) {
   return in.ok() && high < 0x80;
 }
 
+// A mode's own tables (modes 0 to 2) into freq, checked.
+mpca_status ReadTables(format::ByteReader& in, uint32_t contexts, uint16_t (*freq)[kTokenCount]) {
+  for (uint32_t c = 0; c < contexts; ++c) {
+    const uint8_t used = in.U8();
+    if (!in.ok()) return MPCA_ERROR_ENTROPY;
+    if (used == kSharedTable && c > 0) {
+      for (uint32_t s = 0; s < kTokenCount; ++s) freq[c][s] = freq[c - 1][s];
+      continue;
+    }
+    if (used > kTokenCount) return MPCA_ERROR_ENTROPY;
+    uint32_t cum = 0;
+    for (uint32_t s = 0; s < kTokenCount; ++s) {
+      uint32_t f = 0;
+      if (s < used && !Frequency(in, &f)) return MPCA_ERROR_ENTROPY;
+      if (f > kProbScale - cum) return MPCA_ERROR_ENTROPY;
+      freq[c][s] = uint16_t(f);
+      cum += f;
+    }
+    if (used > 0 && cum != kProbScale) return MPCA_ERROR_ENTROPY;
+  }
+  return MPCA_OK;
+}
+
 }  // namespace
 
 mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32_t run_length, Memory& memory,
-                       uint32_t* codes) {
+                       uint32_t* codes, RansHistory* history) {
   format::ByteReader in(packed, size);
-  const uint8_t mode = in.U8();
-  if (!in.ok() || mode >= kModeCount) return MPCA_ERROR_ENTROPY;
+  uint8_t mode = in.U8();
+  if (!in.ok()) return MPCA_ERROR_ENTROPY;
+  uint16_t freq[kMaxContexts][kTokenCount] = {};
+  if (history && mode >= kReferenceMode && mode < kReferenceMode + kModeCount) {
+    // Modes 3 to 5: the tables the array `source` width-8 arrays back in
+    // the chunk left, for the contexts of mode 0 to 2.
+    mode = uint8_t(mode - kReferenceMode);
+    const uint8_t source = in.U8();
+    if (!in.ok() || source == 0 || source > kTableSources || source > history->count) return MPCA_ERROR_ENTROPY;
+    const RansTableSet& left = history->ring[(history->count - source) % kTableSources];
+    uint64_t merged[kMaxContexts][kTokenCount] = {};
+    for (uint32_t c = 0; c < kMaxContexts; ++c)
+      for (uint32_t s = 0; s < kTokenCount; ++s) merged[ContextInMode(mode, c)][s] += left.counts[c][s];
+    for (uint32_t c = 0; c < ContextCount(mode); ++c) HistoryTable(merged[c], freq[c]);
+  } else {
+    if (mode >= kModeCount) return MPCA_ERROR_ENTROPY;
+    if (mpca_status s = ReadTables(in, ContextCount(mode), freq); s != MPCA_OK) return s;
+  }
   const uint32_t contexts = ContextCount(mode);
   Table tables[kMaxContexts];
   Freed slots_scratch{memory};
@@ -46,27 +85,19 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   slots_scratch.p = slots;
   if (!slots) return memory.status();
   for (uint32_t c = 0; c < contexts; ++c) {
-    const uint8_t used = in.U8();
-    if (!in.ok()) return MPCA_ERROR_ENTROPY;
     Table& t = tables[c];
-    if (used == kSharedTable && c > 0) {
-      t = tables[c - 1];
-      for (uint32_t k = 0; k < kProbScale; ++k) slots[c * kProbScale + k] = slots[(c - 1) * kProbScale + k];
-      continue;
-    }
-    if (used > kTokenCount) return MPCA_ERROR_ENTROPY;
-    t.used = used > 0;
     uint32_t cum = 0;
     for (uint32_t s = 0; s < kTokenCount; ++s) {
-      uint32_t f = 0;
-      if (s < used && !Frequency(in, &f)) return MPCA_ERROR_ENTROPY;
-      if (f > kProbScale - cum) return MPCA_ERROR_ENTROPY;
+      const uint32_t f = freq[c][s];
       t.freq[s] = uint16_t(f);
       t.start[s] = uint16_t(cum);
       for (uint32_t k = 0; k < f; ++k) slots[c * kProbScale + cum + k] = uint8_t(s);
       cum += f;
     }
-    if (t.used && cum != kProbScale) return MPCA_ERROR_ENTROPY;
+    t.used = cum != 0;
+  }
+  if (history && !history->ring) {
+    if (!(history->ring = memory.Array<RansTableSet>(kTableSources))) return memory.status();
   }
   const uint32_t raw_size = in.U32();
   const uint8_t* raw = in.Take(raw_size);
@@ -75,6 +106,8 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   if (!state) return MPCA_ERROR_ENTROPY;
   uint32_t x = uint32_t(state[0]) | uint32_t(state[1]) << 8 | uint32_t(state[2]) << 16 | uint32_t(state[3]) << 24;
   if (x < kStateLow || x >= 0x80000000u) return MPCA_ERROR_ENTROPY;
+  // Version 7: the tokens coded, per mode 2 context, for the arrays after.
+  RansTableSet counted = {};
   const uint8_t* stream = packed + in.position();
   const size_t stream_size = in.remaining();
   size_t next = 0;
@@ -83,7 +116,8 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   for (uint32_t r = 0; r < runs; ++r) {
     uint32_t previous = 0, before = 0;
     for (uint32_t j = 0; j < run_length; ++j) {
-      const uint32_t above = mode == 2 && r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
+      const bool above_needed = mode == 2 || history;
+      const uint32_t above = above_needed && r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
       const uint32_t c = ContextOf(mode, previous, before, above);
       const Table& t = tables[c];
       if (!t.used) return MPCA_ERROR_ENTROPY;
@@ -102,6 +136,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
         for (uint32_t k = 0; k < n; ++k, ++bit) extra |= uint32_t((raw[bit / 8] >> (bit % 8)) & 1) << k;
       }
       codes[uint64_t(r) * run_length + j] = CodeOf(token, extra);
+      if (history) ++counted.counts[mode == 2 ? c : ContextOf(2, previous, before, above)][token];
       before = previous;
       previous = token;
     }
@@ -111,6 +146,10 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   if (x != kStateLow || next != stream_size) return MPCA_ERROR_ENTROPY;
   if (raw_size != (bit + 7) / 8) return MPCA_ERROR_ENTROPY;
   if (bit % 8 && (raw[bit / 8] >> (bit % 8)) != 0) return MPCA_ERROR_ENTROPY;
+  if (history) {
+    history->ring[history->count % kTableSources] = counted;
+    ++history->count;
+  }
   return MPCA_OK;
 }
 

@@ -94,13 +94,17 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   if (memberships < m->vertex_count) return MPCA_ERROR_MALFORMED;
 
   const ArrayRules rules{false, m->version_major >= 5};
+  RansHistory part_tables(memory);  // version 7: the ids' tables, for the weights
+  RansHistory* tables = m->version_major >= 7 ? &part_tables : nullptr;
   mpca_status s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
   if (s != MPCA_OK) return s;
   float* ids = memory.Array<float>(memberships);
   float* weights = nullptr;
   float* total = nullptr;
   uint32_t* seen = nullptr;  // last part (+1) holding each vertex
-  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids, nullptr, rules.rans) : memory.status();
+  s = ids ? DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, ids, nullptr, rules.rans, nullptr, nullptr,
+                                 tables)
+          : memory.status();
   if (s == MPCA_OK) s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
   if (s == MPCA_OK) {
     weights = memory.Array<float>(memberships);
@@ -108,7 +112,9 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
     seen = memory.Array<uint32_t>(m->vertex_count);
     if (!weights || !total || !seen) s = memory.status();
   }
-  if (s == MPCA_OK) s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights, nullptr, rules.rans);
+  if (s == MPCA_OK)
+    s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights, nullptr, rules.rans, nullptr, nullptr,
+                             tables);
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
   // Ids below N and distinct within a part (in any order: encoders order
   // them for prediction); weights positive; every vertex covered.
@@ -192,11 +198,19 @@ mpca_status BuildModelAdjacency(const Model& m, Memory& memory, Adjacency* a) {
   return MPCA_OK;
 }
 
+// Version 7: the width-8 arrays so far of MEAN, BASE and COEF (each null
+// before version 7).
+struct ChunkTables {
+  RansHistory* mean = nullptr;
+  RansHistory* bases = nullptr;
+  RansHistory* coefficients = nullptr;
+};
+
 // One part's mean, bases and coefficients, read from the three chunk readers.
 // With `mesh` (version 4) the mean and bases may use predictor 3.
 mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& bases_in,
                              format::ByteReader& coef_in, uint32_t frames, Memory& memory, Part* part,
-                             const MeshLists* mesh, bool rans) {
+                             const MeshLists* mesh, bool rans, const ChunkTables& tables) {
   const uint32_t n = part->vertex_count, k = part->component_count;
   const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
   mpca_status s = CheckQuantizedArray(mean_in, 3, n, {mesh != nullptr, rans});
@@ -208,9 +222,10 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   if (!(part->coefficients = memory.Array<float>(uint64_t(frames) * k))) return memory.status();
   float* planar = memory.Array<float>(uint64_t(n) * 3 * (k > 0 ? k : 1));
   if (!planar) return memory.status();
-  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar, mesh, rans);
+  s = DecodeQuantizedArray(mean_in, 3, n, memory, planar, mesh, rans, nullptr, nullptr, tables.mean);
   if (s == MPCA_OK) PlanarToInterleaved(planar, n, part->mean);
-  if (s == MPCA_OK) s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar, mesh, rans);
+  if (s == MPCA_OK)
+    s = DecodeQuantizedArray(bases_in, 3 * k, n, memory, planar, mesh, rans, nullptr, nullptr, tables.bases);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
       for (uint32_t c = 0; c < 3; ++c)
@@ -221,7 +236,8 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   // Stored per component over time (runs of M); used per frame.
   float* by_component = memory.Array<float>(uint64_t(frames) * k);
   if (!by_component) return memory.status();
-  s = DecodeQuantizedArray(coef_in, k, frames, memory, by_component, nullptr, rans);
+  s = DecodeQuantizedArray(coef_in, k, frames, memory, by_component, nullptr, rans, nullptr, nullptr,
+                           tables.coefficients);
   if (s == MPCA_OK)
     for (uint32_t j = 0; j < k; ++j)
       for (uint32_t f = 0; f < frames; ++f)
@@ -238,7 +254,8 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
 // before it is spent when the file's total would pass the bound.
 mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteReader& bases_in,
                                     format::ByteReader& coef_in, uint32_t frames, const Adjacency& adjacency,
-                                    uint64_t max_work, bool rans, Memory& memory, Part* part, uint64_t* work) {
+                                    uint64_t max_work, bool rans, const ChunkTables& tables, Memory& memory,
+                                    Part* part, uint64_t* work) {
   const uint32_t n = part->vertex_count;
   *work += PartListWork(adjacency.offsets, part->vertices, n);
   if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
@@ -263,7 +280,7 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
   if (s == MPCA_OK) {
     BuildEarlierNeighbours(adjacency.offsets, adjacency.indices, part->vertices, local, n, offsets, indices);
     const MeshLists lists{offsets, indices};
-    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists, rans);
+    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists, rans, tables);
   }
   if (part->vertices)
     for (uint32_t j = 0; j < n; ++j) adjacency.local[part->vertices[j]] = kNotInList;
@@ -306,7 +323,7 @@ struct MapIntegers {
 // with `keep` part `part`'s integers and steps are kept for later parts.
 mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity, bool rans, Memory& memory,
                        float** out, const RunReference* reference = nullptr, MapIntegers* keep = nullptr,
-                       uint32_t part = 0) {
+                       uint32_t part = 0, RansHistory* tables = nullptr) {
   const int entries = similarity ? kSimilarityEntries : format::kAlignEntries;
   if (mpca_status s = CheckQuantizedArray(in, uint32_t(entries), frames, {false, rans}); s != MPCA_OK) return s;
   float* by_entry = memory.Array<float>(uint64_t(frames) * uint64_t(entries));
@@ -317,7 +334,7 @@ mpca_status DecodeMaps(format::ByteReader& in, uint32_t frames, bool similarity,
     return memory.status();
   }
   mpca_status s = DecodeQuantizedArray(in, uint32_t(entries), frames, memory, by_entry, nullptr, rans, reference,
-                                       keep ? &integers : nullptr);
+                                       keep ? &integers : nullptr, tables);
   if (s == MPCA_OK) {
     for (uint32_t f = 0; f < frames; ++f) {
       float* map = *out + uint64_t(f) * format::kAlignEntries;
@@ -366,7 +383,7 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   // Later minor versions may append fields: the rest of the payload is ignored.
   const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
                                   : m->version_major == 3 ? format::kMethodWindows
-                                                          : format::kMethodParts;  // 2, 4, 5 and 6
+                                                          : format::kMethodParts;  // 2, 4, 5, 6 and 7
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;
@@ -393,10 +410,11 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_major = version.major;
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
-  const bool parts = version.major >= 2;  // 2, 4, 5 or 6 (3 is opened above)
+  const bool parts = version.major >= 2;  // 2, 4, 5, 6 or 7 (3 is opened above)
   const bool mesh_prediction = version.major >= 4;
   const bool rans = version.major >= 5;  // width 8 in any array
   const bool map_references = version.major >= 6;  // PALN runs from earlier parts' maps
+  const bool table_references = version.major >= 7;  // width 8 with an earlier array's tables
   const Model* outer = options.outer;
   if (outer && version.major != 1 && version.major != 2) return MPCA_ERROR_MALFORMED;  // spec 4.10
   // A window's stream uses the outer file's connectivity and metadata.
@@ -456,6 +474,9 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   format::ByteReader mean_in(chunks.slot[kMean].payload, chunks.slot[kMean].length);
   format::ByteReader bases_in(chunks.slot[kBases].payload, chunks.slot[kBases].length);
   format::ByteReader coef_in(chunks.slot[kCoef].payload, chunks.slot[kCoef].length);
+  RansHistory mean_tables(memory), bases_tables(memory), coefficient_tables(memory);
+  ChunkTables tables;
+  if (table_references) tables = {&mean_tables, &bases_tables, &coefficient_tables};
   Adjacency adjacency;
   uint64_t work = 0;  // neighbour visits, bounded by kMaxMeshPredictionWork (spec 6)
   if (mesh_prediction && (s = BuildModelAdjacency(*m, memory, &adjacency)) != MPCA_OK) {
@@ -466,13 +487,15 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   }
   for (uint32_t p = 0; p < m->part_count; ++p) {
     if (!mesh_prediction) {
-      if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p], nullptr, rans)) != MPCA_OK)
+      if ((s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, &m->parts[p], nullptr, rans, tables)) !=
+          MPCA_OK)
         return s;
       continue;
     }
     Part& part = m->parts[p];
     const uint64_t max_work = std::min(options.max_mesh_prediction_work, kMaxMeshPredictionWork);
-    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, rans, memory, &part, &work);
+    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, rans, tables, memory, &part,
+                                &work);
     if (s != MPCA_OK) break;
   }
   memory.Free(adjacency.offsets);
@@ -489,6 +512,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     if (any) {
       format::ByteReader in(chunks.slot[kPartAlign].payload, chunks.slot[kPartAlign].length);
       MapIntegers integers{memory};
+      RansHistory map_tables(memory);
       if (map_references && (s = integers.Allocate(*m)) != MPCA_OK) return s;
       for (uint32_t p = 0; p < m->part_count; ++p) {
         if (!(m->parts[p].flags & format::kPartFlagAligned)) continue;
@@ -508,7 +532,8 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
           }
         }
         if ((s = DecodeMaps(in, frames, similarity, rans, memory, &m->parts[p].alignment, referenced,
-                            map_references ? &integers : nullptr, p)) != MPCA_OK)
+                            map_references ? &integers : nullptr, p,
+                            table_references ? &map_tables : nullptr)) != MPCA_OK)
           return s;
         m->parts[p].stream_bytes += in.position() - before;
       }

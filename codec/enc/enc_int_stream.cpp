@@ -235,7 +235,8 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
 constexpr size_t kTryEveryPredictorUpTo = 65536;
 
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, int level, uint8_t max_predictor,
-                            const MeshElements* mesh, size_t* saved, bool rans, bool* rans_used) {
+                            const MeshElements* mesh, size_t* saved, bool rans, bool* rans_used,
+                            RansHistory* history) {
   if (a.steps.size() != a.runs || a.values.size() != size_t(a.runs) * a.run_length)
     throw std::logic_error("quantized array shape mismatch");
   if (mesh && mesh->offsets.size() != size_t(a.run_length) + 1)
@@ -272,6 +273,8 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
     size_t size() const { return packed.size(); }
   };
   Candidate best, best_zstd;
+  RansTableSet rans_set;  // the tables the width-8 candidate codes with
+  bool rans_reused = false;
   size_t best_size = SIZE_MAX, zstd_size = SIZE_MAX;
   size_t older_size = SIZE_MAX;  // the best a 1.0 or 2.0 array can do: zstd, predictors 0 to 2
   for (size_t r = 0; r < trials; ++r) {
@@ -286,7 +289,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
     if (rans && r == 0 && best_size > 0) {  // width 0 (all zero) is already the least
       std::vector<uint32_t> codes(residuals[predictor].size());
       for (size_t i = 0; i < codes.size(); ++i) codes[i] = Zigzag(residuals[predictor][i]);
-      Candidate w{predictor, format::kWidthRans, RansPack(codes, a.runs, a.run_length)};
+      Candidate w{predictor, format::kWidthRans, RansPack(codes, a.runs, a.run_length, history, history ? &rans_set : nullptr, &rans_reused)};
       if (w.size() < best_size) best_size = w.size(), best = std::move(w);
     }
   }
@@ -303,6 +306,10 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
     if (best.width != format::kWidthRans || z.size() < best.size()) best = std::move(z);
   }
   if (rans_used) *rans_used = best.width == format::kWidthRans;
+  if (history && best.width == format::kWidthRans) {
+    history->sets.push_back(std::move(rans_set));
+    history->referenced |= rans_reused;
+  }
   out.U8(best.predictor);
   out.U8(best.width);
   out.U32(uint32_t(best.size()));

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/enc/enc_rans.h"
 #include "format/byte_writer.h"
 #include "format/format_shared.h"
 
@@ -45,9 +46,13 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
 // *rans_used tells whether it was taken. `saved`, when given: the bytes the
 // choice saved, in the trial compression, over what a 1.0 or 2.0 array
 // could do (zstd, predictors 0 to 2); 0 when it saved nothing.
+// With `history` as well (a version 7 stream: the chunk's width-8 arrays
+// so far), width 8 may reuse an earlier array's tables, and a width-8
+// array is added to it.
 uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& array, int zstd_level,
                             uint8_t max_predictor = format::kPredictLinear, const MeshElements* mesh = nullptr,
-                            size_t* saved = nullptr, bool rans = false, bool* rans_used = nullptr);
+                            size_t* saved = nullptr, bool rans = false, bool* rans_used = nullptr,
+                            RansHistory* history = nullptr);
 
 // Estimated bits of the array's values under its best predictor: the
 // zero-order entropy of the residuals, a fast stand-in for the zstd size

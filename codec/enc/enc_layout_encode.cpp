@@ -130,11 +130,12 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   contents.zstd_level = std::min(o.zstd_level, 3);
   contents.mesh_prediction = o.mesh_prediction;
   contents.rans = o.rans_coding;
-  // Map references only in the final write below: they are lossless (the
-  // attempts' errors are the same without them), and searching them in
-  // every attempt cost 5 % of chickenCrossing's default encode. The
-  // attempts are then ranked by their size without references.
+  // Map and table references only in the final write below: they are
+  // lossless (the attempts' errors are the same without them), and
+  // searching map references in every attempt cost 5 % of chickenCrossing's
+  // default encode. The attempts are then ranked by their size without.
   contents.map_references = false;
+  contents.table_references = false;
   contents.triangles = &a.triangles;
   contents.parts.resize(seg.part_count);
   for (uint32_t p = 0; p < seg.part_count; ++p) {
@@ -255,6 +256,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   say("compressing at zstd level " + std::to_string(o.zstd_level));
   best_contents.zstd_level = o.zstd_level;
   best_contents.map_references = o.map_references;
+  best_contents.table_references = o.table_references;
   best.bytes = WriteStream(best_contents);
   // The self-check decoded the attempt's file, not this one. Its frames
   // are the same (map references and the zstd level change no value), so

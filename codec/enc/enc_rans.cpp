@@ -15,30 +15,15 @@ using namespace rans;
 
 using Table = std::array<uint32_t, kTokenCount>;
 
-// Counts scaled to sum to kProbScale, every used token at least 1. The
-// remainder goes to (or comes from) the most frequent tokens, where it
-// changes the code length least.
+// Counts scaled to sum to kProbScale, every used token at least 1 (the
+// remainder to or from the most frequent tokens, where it changes the code
+// length least).
 Table Normalize(const Table& counts) {
-  uint64_t total = 0;
-  for (uint32_t c : counts) total += c;
+  uint64_t wide[kTokenCount];
+  bool any = false;
+  for (uint32_t s = 0; s < kTokenCount; ++s) wide[s] = counts[s], any |= counts[s] != 0;
   Table f{};
-  if (total == 0) return f;
-  int64_t sum = 0;
-  for (uint32_t s = 0; s < kTokenCount; ++s) {
-    if (!counts[s]) continue;
-    f[s] = std::max<uint32_t>(1, uint32_t(uint64_t(counts[s]) * kProbScale / total));
-    sum += f[s];
-  }
-  std::array<uint32_t, kTokenCount> order;
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return counts[a] > counts[b]; });
-  int64_t diff = int64_t(kProbScale) - sum;
-  f[order[0]] += diff > 0 ? uint32_t(diff) : 0;
-  for (size_t i = 0; diff < 0; i = (i + 1) % kTokenCount) {
-    // Taken one at a time round the most frequent: at most 59 tokens of at
-    // least 1 each always fit in 4096.
-    if (f[order[i]] > 1) --f[order[i]], ++diff;
-  }
+  if (any) NormalizeCounts(wide, f.data());
   return f;
 }
 
@@ -134,26 +119,43 @@ Tables Plan(const std::vector<Table>& counts) {
   return t;
 }
 
-std::vector<uint8_t> Code(const std::vector<uint32_t>& codes, const Tokens& t, uint32_t mode, const Tables& tables) {
-  const std::vector<Table>& freq = tables.freq;
+// How an array's tables are written: its own (modes 0 to 2, `freq` and
+// `shared` from Plan), or those an earlier array left (modes 3 to 5,
+// `source` arrays back, in `freq`).
+struct Coding {
+  uint32_t mode = 0;       // the context mode the elements are coded in
+  uint32_t source = 0;     // 0: own tables
+  std::vector<Table> freq;
+  std::vector<bool> shared;  // own tables only
+};
+
+std::vector<uint8_t> Code(const std::vector<uint32_t>& codes, const Tokens& t, const Coding& coding) {
+  const std::vector<Table>& freq = coding.freq;
+  const uint32_t mode = coding.mode;
   const size_t count = codes.size();
   const uint32_t contexts = ContextCount(mode);
   std::vector<Table> start(contexts);
   std::vector<uint8_t> out;
-  out.push_back(uint8_t(mode));
   for (uint32_t c = 0; c < contexts; ++c) {
-    if (tables.shared[c]) {
-      out.push_back(kSharedTable);
-      start[c] = start[c - 1];
-      continue;
-    }
-    uint32_t used = 0;
-    for (uint32_t s = 0; s < kTokenCount; ++s)
-      if (freq[c][s]) used = s + 1;
-    out.push_back(uint8_t(used));
-    for (uint32_t s = 0; s < used; ++s) Frequency(out, freq[c][s]);
     uint32_t cum = 0;
     for (uint32_t s = 0; s < kTokenCount; ++s) start[c][s] = cum, cum += freq[c][s];
+  }
+  if (coding.source) {
+    out.push_back(uint8_t(kReferenceMode + mode));
+    out.push_back(uint8_t(coding.source));
+  } else {
+    out.push_back(uint8_t(mode));
+    for (uint32_t c = 0; c < contexts; ++c) {
+      if (coding.shared[c]) {
+        out.push_back(kSharedTable);
+        continue;
+      }
+      uint32_t used = 0;
+      for (uint32_t s = 0; s < kTokenCount; ++s)
+        if (freq[c][s]) used = s + 1;
+      out.push_back(uint8_t(used));
+      for (uint32_t s = 0; s < used; ++s) Frequency(out, freq[c][s]);
+    }
   }
   // Extra bits, least significant first, in element order.
   const uint64_t raw_size = (t.extra_bits + 7) / 8;
@@ -185,9 +187,40 @@ std::vector<uint8_t> Code(const std::vector<uint32_t>& codes, const Tokens& t, u
   return out;
 }
 
+// The tables `set` leaves for an array coded in `mode` (spec 3.1, modes
+// 3 to 5): per context of the mode, HistoryTable of the counts of the mode 2
+// contexts it merges.
+std::vector<Table> LeftTables(const RansTableSet& set, uint32_t mode) {
+  std::vector<std::array<uint64_t, kTokenCount>> merged(ContextCount(mode));
+  for (uint32_t c = 0; c < kMaxContexts; ++c)
+    for (uint32_t s = 0; s < kTokenCount; ++s) merged[ContextInMode(mode, c)][s] += set.counts[c][s];
+  std::vector<Table> left(merged.size());
+  for (size_t c = 0; c < merged.size(); ++c) HistoryTable(merged[c].data(), left[c].data());
+  return left;
+}
+
+// Each token's code length in bits under `tables` (every token has a slot).
+std::vector<std::array<double, kTokenCount>> CodeLengths(const std::vector<Table>& tables) {
+  std::vector<std::array<double, kTokenCount>> bits(tables.size());
+  for (size_t c = 0; c < tables.size(); ++c)
+    for (uint32_t s = 0; s < kTokenCount; ++s) bits[c][s] = -std::log2(double(tables[c][s]) / kProbScale);
+  return bits;
+}
+
+// The estimated bits of coding `counts` (per context of a mode) with the
+// tables an earlier array left (their code lengths `bits`), the mode and
+// source bytes included.
+double ReusedCost(const std::vector<Table>& counts, const std::vector<std::array<double, kTokenCount>>& bits) {
+  double total = 16;
+  for (size_t c = 0; c < counts.size(); ++c)
+    for (uint32_t s = 0; s < kTokenCount; ++s) total += double(counts[c][s]) * bits[c][s];
+  return total;
+}
+
 }  // namespace
 
-std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs, uint32_t run_length) {
+std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs, uint32_t run_length,
+                              const RansHistory* history, RansTableSet* used, bool* referenced) {
   if (codes.size() != size_t(runs) * run_length) throw std::logic_error("rANS codes do not match the shape");
   // Both modes' tables from one pass; only the cheaper mode is coded (its
   // size is its table's bytes plus the cost of its counts, to within the
@@ -207,7 +240,37 @@ std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs,
     tables[mode] = Plan(counts[mode]);
     if (tables[mode].bits < tables[best].bits) best = mode;
   }
-  return Code(codes, t, best, tables[best]);
+  Coding coding;
+  coding.mode = best;
+  coding.freq = tables[best].freq;
+  coding.shared = tables[best].shared;
+  // Then the tables an earlier array left, in any mode, where that
+  // estimate is smaller (the nearest array and the lower mode on a tie).
+  double least = tables[best].bits;
+  const size_t sets = history ? history->sets.size() : 0;
+  for (size_t back = 1; back <= std::min<size_t>(sets, kTableSources); ++back) {
+    const RansTableSet& set = history->sets[sets - back];
+    for (uint32_t mode = 0; mode < kModeCount; ++mode) {
+      const std::vector<Table>& left = set.left[mode];
+      const double bits = ReusedCost(counts[mode], set.code_lengths[mode]);
+      if (bits < least) {
+        least = bits;
+        coding.mode = mode;
+        coding.source = uint32_t(back);
+        coding.freq = left;
+        coding.shared.clear();
+      }
+    }
+  }
+  if (used) {
+    for (uint32_t c = 0; c < kMaxContexts; ++c) used->counts[c] = t.counts[c];
+    for (uint32_t mode = 0; mode < kModeCount; ++mode) {
+      used->left[mode] = LeftTables(*used, mode);
+      used->code_lengths[mode] = CodeLengths(used->left[mode]);
+    }
+  }
+  if (referenced) *referenced = coding.source != 0;
+  return Code(codes, t, coding);
 }
 
 }  // namespace mpca::enc

@@ -1,13 +1,39 @@
 // Residual width 8 (spec/mpca_format.md, section 3.1): a quantized array's
 // zigzag codes as rANS over per-context frequency tables.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
+#include "codec/common/rans_tokens.h"
+
 namespace mpca::enc {
 
+// What one width-8 array leaves for later arrays of its chunk: the tokens
+// it coded, counted per mode 2 context (whatever mode it coded in).
+struct RansTableSet {
+  std::array<std::array<uint32_t, rans::kTokenCount>, rans::kMaxContexts> counts{};
+  // The tables they give an array coded in mode 0, 1 and 2, and each
+  // token's code length under them (made once, for every later array's
+  // estimate).
+  std::array<std::vector<std::array<uint32_t, rans::kTokenCount>>, rans::kModeCount> left;
+  std::array<std::vector<std::array<double, rans::kTokenCount>>, rans::kModeCount> code_lengths;
+};
+
+// Version 7: the table sets of a chunk's width-8 arrays so far, in order
+// (the last rans::kTableSources are the ones an array may reuse).
+struct RansHistory {
+  std::vector<RansTableSet> sets;
+  bool referenced = false;  // some array of the chunk reused a set (mode 3)
+};
+
 // The width-8 `packed` bytes of `codes` (runs x run_length zigzag codes,
-// run-major): the smaller of the one-table and the seven-context coding.
-std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs, uint32_t run_length);
+// run-major): the smallest of the one-table, seven- and 21-context codings
+// and, with `history`, of coding with one of its last sets (mode 3).
+// `used` receives the set the bytes code with; *referenced whether that is
+// a reused one.
+std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs, uint32_t run_length,
+                              const RansHistory* history = nullptr, RansTableSet* used = nullptr,
+                              bool* referenced = nullptr);
 
 }  // namespace mpca::enc

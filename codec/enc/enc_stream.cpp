@@ -19,7 +19,8 @@ namespace {
 // file uses predictors 0 and 1 only, so that 0.1.0-era decoders read it.
 uint8_t MaxPredictor(const StreamContents& c) { return c.multipart ? format::kPredictLinear : format::kPredictDelta; }
 
-std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bool* rans_used) {
+std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bool* rans_used,
+                               RansHistory* history) {
   format::ByteWriter w;
   w.U32(uint32_t(c.parts.size()));
   QuantizedArray ids, weights;
@@ -41,7 +42,7 @@ std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bo
   ids.run_length = weights.run_length = uint32_t(ids.values.size());
   for (const QuantizedArray* a : {&ids, &weights}) {
     bool took = false;
-    WriteQuantizedArray(w, *a, level, format::kPredictLinear, nullptr, nullptr, rans, &took);
+    WriteQuantizedArray(w, *a, level, format::kPredictLinear, nullptr, nullptr, rans, &took, history);
     *rans_used |= took;
   }
   return w.Take();
@@ -140,6 +141,11 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   const int level = c.zstd_level;
   const uint8_t max_predictor = MaxPredictor(c);
   const bool rans = modern && c.rans;
+  // Version 7: width-8 arrays may reuse an earlier array's tables in their
+  // chunk; each chunk's arrays so far.
+  const bool table_references = rans && c.table_references;
+  RansHistory mean_tables, bases_tables, coefficient_tables, part_tables, map_tables;
+  auto tables = [table_references](RansHistory& h) { return table_references ? &h : nullptr; };
   bool mesh = modern && c.mesh_prediction && c.triangles && !c.triangles->empty();
   ByteWriter mean, bases, coefficients, part_maps, global_maps;
   bool any_maps = false, rans_used = false;
@@ -151,11 +157,12 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   bool took = false;
   // Every array is written through here: width 8 is tried only in a
   // modern file, and any array taking it makes the file version 5.
-  auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements) {
+  auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements,
+                   RansHistory* history) {
     bool coded = false;
     size_t by = 0;
     const uint8_t predictor =
-        WriteQuantizedArray(out, a, level, predictors, elements, modern ? &by : nullptr, rans, &coded);
+        WriteQuantizedArray(out, a, level, predictors, elements, modern ? &by : nullptr, rans, &coded, history);
     rans_used |= coded;
     took |= coded || predictor == kPredictMesh;
     saved += by;
@@ -190,8 +197,8 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
     const PartStream& p = c.parts[i];
     const uint8_t predictors = modern ? (mesh ? kPredictMesh : kPredictLinear) : max_predictor;
     const MeshElements* lists = mesh ? &elements[i] : nullptr;
-    write(mean, p.mean, predictors, lists);
-    write(bases, p.bases, predictors, lists);
+    write(mean, p.mean, predictors, lists, tables(mean_tables));
+    write(bases, p.bases, predictors, lists, tables(bases_tables));
   }
   // Without width 8 only the means and bases, and the parts' maps (map
   // references), can take a modern tool: when neither can, the rest is
@@ -199,10 +206,12 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   if (modern && !rans && !(took && saved > 0) && !references_possible) return not_modern();
   std::vector<uint8_t> part_table;
   if (c.multipart) {
-    part_table = PartTable(c, level, rans, &rans_used);
+    part_table = PartTable(c, level, rans, &rans_used, tables(part_tables));
     took |= rans_used;
   }
-  for (const PartStream& p : c.parts) write(coefficients, p.coefficients, max_predictor, nullptr);
+  for (const PartStream& p : c.parts) write(coefficients, p.coefficients, max_predictor, nullptr, tables(coefficient_tables));
+  const bool tables_elsewhere = mean_tables.referenced || bases_tables.referenced || coefficient_tables.referenced ||
+                                part_tables.referenced;
   // PALN as version 5 has it, and, with map references, as version 6 does:
   // each part's maps coded plain and from its best reference, the smaller
   // kept, behind the reference's bytes. Version 6 is kept when it is the
@@ -211,48 +220,61 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   for (size_t i = 0; i < c.parts.size(); ++i)
     if (c.parts[i].own_alignment) {
       ByteWriter plain;
-      write(plain, c.parts[i].alignment, max_predictor, nullptr);
+      write(plain, c.parts[i].alignment, max_predictor, nullptr, nullptr);
       plain_maps[i] = plain.Take();
       part_maps.Bytes(plain_maps[i]);
       any_maps = true;
     }
-  bool references_used = false;
-  if (any_maps && modern && c.map_references) {
+  // PALN in version 6's layout: with map references, and in every version
+  // 7 file (whose maps may reuse tables too). Each array is coded with the
+  // history of the arrays before it in this layout.
+  bool references_used = false, tables_used = tables_elsewhere;
+  if (any_maps && modern && (c.map_references || table_references)) {
     ByteWriter referenced_maps;
     for (size_t i = 0; i < c.parts.size(); ++i) {
       const PartStream& p = c.parts[i];
       if (!p.own_alignment) continue;
-      const MapReference reference = ChooseMapReference(c, i);
+      const MapReference reference = c.map_references ? ChooseMapReference(c, i) : MapReference{};
+      RansHistory plain_tables = map_tables, from_tables = map_tables;
+      std::vector<uint8_t> plain = plain_maps[i];
+      if (table_references) {
+        ByteWriter w;
+        WriteQuantizedArray(w, p.alignment, level, max_predictor, nullptr, nullptr, rans, nullptr, &plain_tables);
+        plain = w.Take();
+      }
       ByteWriter from;
       bool take = false;
       if (reference.source) {
         WriteQuantizedArray(from, ReferencedMaps(p, c.parts[reference.source - 1], reference.mask), level,
-                            max_predictor, nullptr, nullptr, rans, nullptr);
-        take = from.bytes().size() < plain_maps[i].size();
+                            max_predictor, nullptr, nullptr, rans, nullptr, tables(from_tables));
+        take = from.bytes().size() < plain.size();
       }
       referenced_maps.U32(take ? reference.source : 0);
       referenced_maps.U16(uint16_t(take ? reference.mask : 0));
-      referenced_maps.Bytes(take ? from.bytes() : plain_maps[i]);
+      referenced_maps.Bytes(take ? from.bytes() : plain);
+      if (table_references) map_tables = take ? std::move(from_tables) : std::move(plain_tables);
       references_used |= take;
     }
-    if (references_used && referenced_maps.bytes().size() < part_maps.bytes().size()) {
-      // A version 6 file (which allows width 8 too); the saving adds to
+    const bool smaller = referenced_maps.bytes().size() < part_maps.bytes().size();
+    if (tables_elsewhere || ((references_used || map_tables.referenced) && smaller)) {
+      // Version 6's layout (forced in a version 7 file); the saving adds to
       // what the plain arrays saved over the older layout.
-      saved += part_maps.bytes().size() - referenced_maps.bytes().size();
+      if (smaller) saved += part_maps.bytes().size() - referenced_maps.bytes().size();
       took = true;
+      tables_used |= map_tables.referenced;
       part_maps = std::move(referenced_maps);
     } else {
       references_used = false;
     }
   }
-  if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr);
+  if (c.aligned) write(global_maps, c.alignment, max_predictor, nullptr, nullptr);
   // The modern layout is kept where some array needs it and the savings
   // pay for it; a single-part model also pays for the part table it needs.
   const bool modern_used = modern && took && saved > (given.multipart ? 0 : part_table.size());
   if (used) *used = modern_used;
   if (modern && !modern_used) return {};
 
-  ContainerWriter file(references_used ? 6 : rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
+  ContainerWriter file(tables_used ? 7 : references_used ? 6 : rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
   for (const PartStream& p : c.parts) components += p.component_count;
   ByteWriter head;

@@ -48,6 +48,9 @@ struct StreamContents {
   // (spec 4.9) in the version 4 layout; the file is 6.0 when that makes
   // PALN smaller, headers included.
   bool map_references = false;
+  // Version 7: let width-8 arrays reuse an earlier array's tables in their
+  // chunk (spec 3.1, mode 3); the file is 7.0 when some array does.
+  bool table_references = false;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

@@ -69,6 +69,7 @@ EncodeResult EncodeWindows(uint32_t frames, const FrameSlicer& slice, const Enco
   each.mesh_prediction = false;  // a version 3 window is a 1.0 or 2.0 stream (spec 4.10)
   each.rans_coding = false;
   each.map_references = false;
+  each.table_references = false;
   auto metadata = EncoderMetadata(o.source_name, o.target_error);
   metadata.push_back({"windows", std::to_string(lengths.size()) + " of up to " + std::to_string(lengths[0]) +
                                      " frames"});

@@ -79,6 +79,10 @@ struct EncodeOptions {
   // file, spec 4.9) where that makes PALN smaller; needs the layout of
   // mesh_prediction or rans_coding. Windowed files do not use it.
   bool map_references = true;
+  // Width-8 arrays coded with the tables of an earlier array of their chunk
+  // where that is smaller (a version 7.0 file, spec 3.1 mode 3); needs
+  // rans_coding. Windowed files do not use it.
+  bool table_references = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =

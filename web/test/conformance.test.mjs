@@ -141,21 +141,22 @@ const GENERATED = [
   ['creature-no-mesh-prediction', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--no-mesh-prediction', '--no-rans'], 2],
   ['creature-window-20', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--window', '20'], 3,
     (d) => assert.equal(d.info.windowCount, 3)],
-  ['creature-target-0.1', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--target-error', '0.1'], null],
+  ['creature-target-0.1', ['--kind', 'creature', '--rings', '40', '--sides', '16', '--frames', '60'], ['--target-error', '0.1'], 7],
   ['waves-motion', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], [], 5],
   ['waves-similarity', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity'], 5,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own similarity maps')],
   ['waves-similarity-no-rans', ['--kind', 'waves', '--resolution', '16', '--frames', '60'], ['--align', 'similarity', '--no-rans'], 4,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own similarity maps')],
   ['flag-overlap-2', ['--kind', 'flag', '--resolution', '16', '--frames', '40'], ['--overlap', '2'], 5],
-  ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 5,
+  ['drape-affine', ['--kind', 'drape', '--resolution', '14', '--frames', '40'], ['--align', 'affine'], 7,
     (d, f) => { assert.ok(hasChunk(f, 'PALN'), 'own maps'); assert.ok(hasShared(d), 'shared vertices'); }],
   ['rigid-affine', ['--kind', 'rigid-pieces', '--resolution', '12', '--frames', '40'], ['--align', 'affine'], 5,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own affine maps')],
   ['biped-similarity', ['--kind', 'biped', '--resolution', '12', '--frames', '40'], ['--align', 'similarity'], 5],
   ['biped-window-20', ['--kind', 'biped', '--resolution', '12', '--frames', '60'], ['--window', '20', '--align', 'similarity'], 3],
-  ['crossing-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], [], 6,
+  ['crossing-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-table-references'], 6,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own maps, some predicted from an earlier part')],
+  ['crossing-tables', ['--kind', 'crossing', '--resolution', '24', '--frames', '60'], ['--target-error', '0.05'], 7],
   ['crossing-no-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-map-references'], 5],
 ];
 
@@ -178,7 +179,7 @@ test('files the encoder writes now, every version and feature', async (t) => {
       if (hasShared(d)) shared++;
       checkTimes(t, d, file, tmp);
     }
-    for (const v of [1, 2, 3, 4, 5, 6]) assert.ok(majors.has(v), `no file of version ${v}`);
+    for (const v of [1, 2, 3, 4, 5, 6, 7]) assert.ok(majors.has(v), `no file of version ${v}`);
     assert.ok(own > 0 && shared > 0);
     t.diagnostic(`${GENERATED.length} files; versions ${[...majors].sort().join(', ')}; ${own} with own part maps, ${shared} with shared vertices`);
   } finally {
@@ -192,10 +193,11 @@ test('shared corpus entries, default settings', async (t) => {
   if (!haveShared()) return t.skip(`no shared corpus at ${SHARED_CORPUS} (set MPCA_SHARED_CORPUS)`);
   const tmp = tempDir();
   try {
-    for (const [entry, major] of [['horse-gallop', 6], ['Fox', 5]]) {
+    // chickenCrossing at 0.1 %: every table-reuse mode (3 to 5) in every chunk.
+    for (const [entry, major, args] of [['horse-gallop', 7, []], ['Fox', 7, []], ['chickenCrossing', 7, ['--target-error', '0.1']]]) {
       const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
       if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
-      const file = encodeFile(tmp, entry, pc2, []);
+      const file = encodeFile(tmp, entry, pc2, args);
       const d = await checkAgainstOracle(t, file, tmp);
       t.diagnostic(`${entry}: version ${d.info.versionMajor}.${d.info.versionMinor}, ${d.info.partCount} parts`);
       assert.equal(d.info.versionMajor, major);

@@ -3,7 +3,7 @@
 // ENTROPY for the same defects. Needs no oracle or tools.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { ransCodes, MpcaError, Status } from '../mpca.js';
+import { ransCodes, TableHistory, MpcaError, Status } from '../mpca.js';
 
 const budget = { charge() {}, release() {} };
 const decode = (bytes, R, L) => Array.from(ransCodes(Uint8Array.from(bytes), 0, bytes.length, R, L, budget));
@@ -65,4 +65,26 @@ test('table and state rules', () => {
   entropy([1, 2, 0x80, 0x10, 0x80, 0x10, ...zeros(10), 0x00, 0x08, 0x00, 0x02], 1, 2);
   // a frequency of 0 below `used`, in its two-byte form, is accepted
   assert.deepEqual(decode([0, 2, 0x80, 0x00, 0x80, 0x20, 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00], 1, 1), [1]);
+});
+
+// Version 7 (section 3.1, modes 3 to 5): tests/table_reference_test.cpp's
+// payloads worked out by hand. The first array leaves its counts; the
+// second codes with the table they make (token 0 at 527 slots).
+test('a reuse of the tables an earlier array left, worked out by hand', () => {
+  const second = [3, 1, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03];
+  const run = (payload, L, history) => Array.from(ransCodes(Uint8Array.from(payload), 0, payload.length, 1, L, budget, history));
+  const history = new TableHistory(budget);
+  assert.deepEqual(run(handWorked, 2, history), [1, 0]);
+  assert.deepEqual(run(second, 1, history), [0]);
+  assert.equal(history.count, 2);
+  const fails = (payload, h) => assert.throws(() => run(payload, 1, h), (e) => e instanceof MpcaError && e.status === Status.ENTROPY);
+  fails(second, null); // before version 7
+  fails(second, new TableHistory(budget)); // nothing before it
+  const withFirst = () => { const h = new TableHistory(budget); run(handWorked, 2, h); return h; };
+  for (const source of [0, 2, 17]) fails([3, source, ...second.slice(2)], withFirst());
+  fails([6, ...second.slice(1)], withFirst());
+  const nextSlot = second.slice();
+  nextSlot[6] = 0x0F; // x + 178 = 0x03E2D20F: slot 527, token 1, which does not end at 2^23
+  nextSlot[7] = 0xD2;
+  fails(nextSlot, withFirst());
 });

@@ -1,0 +1,322 @@
+// Version 7 table references (spec/mpca_format.md, section 3.1, modes 3 to
+// 5): a width-8 array coded with the tables an earlier width-8 array of its
+// chunk left, made from that array's token counts. The tables against the
+// spec's formula worked out independently (a transcription of the spec's
+// pseudo-code outside this code base gave the expected values); what a
+// user relies on: a 7.0 file decodes to exactly the frames of the same
+// encode without the references (a 6.0 file) and is smaller; each defect of
+// the new fields is ENTROPY; every refused allocation fails cleanly.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "codec/common/rans_tokens.h"
+#include "codec/dec/dec_memory.h"
+#include "codec/dec/dec_rans.h"
+#include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_rans.h"
+#include "codec/enc/encoder.h"
+#include "corpus/families.h"
+#include "format/byte_reader.h"
+#include "format/format_shared.h"
+#include "io/file_util.h"
+#include "mpca/mpca.h"
+#include "tests/chunk_edit.h"
+#include "tests/failing_allocator.h"
+#include "tests/test_support.h"
+
+using namespace mpca;
+
+namespace {
+
+std::vector<uint16_t> Left(const std::vector<uint64_t>& counts) {
+  std::vector<uint16_t> freq(rans::kTokenCount);
+  rans::HistoryTable(counts.data(), freq.data());
+  return freq;
+}
+
+TEST(TableReferences, LeftTablesFollowTheSpecFormula) {
+  std::vector<uint64_t> n(rans::kTokenCount, 0);
+  // No counts: w = 1 each, floor(4096 / 59) = 69, the 25 left over to
+  // token 0 (every w ties; the lower token first).
+  std::vector<uint16_t> f = Left(n);
+  EXPECT_EQ(f[0], 94);
+  EXPECT_EQ(f[1], 69);
+  EXPECT_EQ(f[58], 69);
+  // 1000 and 10: shares 4026, 40 and 57 ones make 4123; the 27 over are
+  // taken round the order (token 0, token 1, the ones skipped): 14 from
+  // token 0, 13 from token 1.
+  n[0] = 1000;
+  n[1] = 10;
+  f = Left(n);
+  EXPECT_EQ(f[0], 4012);
+  EXPECT_EQ(f[1], 27);
+  EXPECT_EQ(f[2], 1);
+  // A tie between tokens 2 and 5 (300 each): token 2 is first in the order,
+  // so it gives up one more.
+  n.assign(rans::kTokenCount, 0);
+  n[5] = 300;
+  n[2] = 300;
+  n[40] = 7;
+  f = Left(n);
+  EXPECT_EQ(f[2], 1997);
+  EXPECT_EQ(f[5], 1998);
+  EXPECT_EQ(f[40], 45);
+  EXPECT_EQ(f[0], 1);
+  // Counts at 2^32 - 1: 8 N + 1 and w · 4096 need 64 bits.
+  n.assign(rans::kTokenCount, 0);
+  n[3] = 0xFFFFFFFFu;
+  f = Left(n);
+  EXPECT_EQ(f[3], 4038);
+  EXPECT_EQ(f[0], 1);
+  for (const auto& table : {f, Left(std::vector<uint64_t>(rans::kTokenCount, 0))}) {
+    uint32_t sum = 0;
+    for (uint16_t v : table) sum += v;
+    EXPECT_EQ(sum, rans::kProbScale);
+  }
+}
+
+// Two arrays worked out by hand from the spec. The first (mode 0, tokens 0
+// and 1 at 2048 each, codes 1 then 0) leaves counts of token 1 in mode 2
+// context 0 and token 0 in context 1. The second, mode 3 (mode 0's one
+// context) with source 1, merges them: w = 9, 9 and 57 ones, W = 75, shares
+// 491, 491 and 54 each (4060), the 36 left to token 0: 527. Its one code 0
+// with state x = 15917 * 4096 + 349 gives 527 * 15917 + 349 = 2^23.
+TEST(TableReferences, APayloadWorkedOutByHand) {
+  const std::vector<uint8_t> first = {0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  const std::vector<uint8_t> second = {3, 1, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03};
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory history(memory);
+  uint32_t codes[2] = {9, 9};
+  ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 1, 2, memory, codes, &history), MPCA_OK);
+  EXPECT_EQ(codes[0], 1u);
+  EXPECT_EQ(codes[1], 0u);
+  codes[0] = 9;
+  ASSERT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_OK);
+  EXPECT_EQ(codes[0], 0u);
+  // Token 0 owns slots 0 to 526 only: slot 527 (x one slot further) is
+  // token 1, which does not end at 2^23.
+  std::vector<uint8_t> next_slot = second;
+  next_slot[6] = 0x0F;  // x + 178 = 0x03E2D20F: slot 527
+  next_slot[7] = 0xD2;
+  dec::RansHistory again(memory);
+  ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 1, 2, memory, codes, &again), MPCA_OK);
+  EXPECT_EQ(dec::RansUnpack(next_slot.data(), next_slot.size(), 1, 1, memory, codes, &again), MPCA_ERROR_ENTROPY);
+}
+
+// A small deterministic generator (the same values on every platform).
+struct Lcg {
+  uint64_t x;
+  uint32_t Next() { return uint32_t((x = x * 6364136223846793005ull + 1442695040888963407ull) >> 33); }
+  // A code of roughly geometric size around `scale`.
+  uint32_t Code(uint32_t scale) {
+    uint32_t z = 0;
+    while (z < 4 * scale + 40 && Next() % (scale + 1) != 0) ++z;
+    return z;
+  }
+};
+
+struct Shape {
+  uint32_t runs, run_length;
+  std::vector<uint32_t> codes;
+};
+
+// Arrays of three kinds, two of each in a row: small and alike (one table
+// pays), smooth along the run (the run's previous tokens predict), and
+// like the run before (the element above predicts).
+std::vector<Shape> Chunk() {
+  Lcg g{7};
+  std::vector<Shape> out;
+  for (int copy = 0; copy < 2; ++copy) {
+    Shape s{1, 300, {}};
+    for (uint32_t j = 0; j < s.run_length; ++j) s.codes.push_back(g.Code(2));
+    out.push_back(s);
+  }
+  for (int copy = 0; copy < 2; ++copy) {
+    Shape s{1, 6000, {}};
+    uint32_t scale = 1;
+    for (uint32_t j = 0; j < s.run_length; ++j) {
+      if (j % 500 == 0) scale = scale == 1 ? 60 : 1;  // long stretches of small, then of large, codes
+      s.codes.push_back(g.Code(scale));
+    }
+    out.push_back(s);
+  }
+  for (int copy = 0; copy < 2; ++copy) {
+    Shape s{12, 1500, {}};
+    std::vector<uint32_t> scale(s.run_length);
+    for (uint32_t j = 0; j < s.run_length; ++j) scale[j] = g.Next() % 3 == 0 ? 80 : 0;  // per element, every run
+    for (uint32_t r = 0; r < s.runs; ++r)
+      for (uint32_t j = 0; j < s.run_length; ++j) s.codes.push_back(g.Code(scale[j]));
+    out.push_back(s);
+  }
+  return out;
+}
+
+// The encoder codes a chunk of arrays with the history WriteQuantizedArray
+// keeps; the decoder, with its own, gets every code back, and the second
+// array of each kind reuses the first's tables, in each of modes 3, 4, 5.
+TEST(TableReferences, DecoderCodesWithTheTablesEarlierArraysLeft) {
+  enc::RansHistory encoder_history;
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory decoder_history(memory);
+  std::set<int> modes;
+  size_t reused = 0;
+  for (const Shape& s : Chunk()) {
+    enc::RansTableSet left;
+    bool referenced = false;
+    const std::vector<uint8_t> packed =
+        enc::RansPack(s.codes, s.runs, s.run_length, &encoder_history, &left, &referenced);
+    encoder_history.sets.push_back(left);
+    ASSERT_FALSE(packed.empty());
+    EXPECT_EQ(referenced, packed[0] >= rans::kReferenceMode);
+    modes.insert(packed[0]);
+    if (referenced) {
+      ++reused;
+      EXPECT_LT(packed.size(), enc::RansPack(s.codes, s.runs, s.run_length).size());  // smaller than its own tables
+    }
+    std::vector<uint32_t> back(s.codes.size(), 0xDEADBEEFu);
+    ASSERT_EQ(dec::RansUnpack(packed.data(), packed.size(), s.runs, s.run_length, memory, back.data(),
+                              &decoder_history),
+              MPCA_OK);
+    EXPECT_EQ(back, s.codes);
+  }
+  EXPECT_EQ(reused, 3u);
+  EXPECT_TRUE(modes.count(3) && modes.count(4) && modes.count(5)) << "modes seen: " << modes.size();
+  EXPECT_EQ(decoder_history.count, 6u);
+}
+
+TEST(TableReferences, AReuseWithoutAnEarlierArrayIsEntropy) {
+  const std::vector<Shape> chunk = Chunk();
+  enc::RansHistory history;
+  enc::RansTableSet left;
+  enc::RansPack(chunk[0].codes, 1, chunk[0].run_length, &history, &left);
+  history.sets.push_back(left);
+  std::vector<uint8_t> packed = enc::RansPack(chunk[1].codes, 1, chunk[1].run_length, &history);
+  ASSERT_EQ(packed[0], rans::kReferenceMode);
+  ASSERT_EQ(packed[1], 1);
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  std::vector<uint32_t> back(chunk[1].codes.size());
+  auto unpack = [&](const std::vector<uint8_t>& p, dec::RansHistory* h) {
+    return dec::RansUnpack(p.data(), p.size(), 1, chunk[1].run_length, memory, back.data(), h);
+  };
+  // Before version 7 (no history), and with nothing before it in the chunk.
+  EXPECT_EQ(unpack(packed, nullptr), MPCA_ERROR_ENTROPY);
+  dec::RansHistory empty(memory);
+  EXPECT_EQ(unpack(packed, &empty), MPCA_ERROR_ENTROPY);
+  // With the first array decoded: it opens; source 0, 2 (one array before)
+  // and 17 (past the 16 kept) do not; nor does mode 6.
+  const std::vector<uint8_t> first = enc::RansPack(chunk[0].codes, 1, chunk[0].run_length);
+  auto with_first = [&](std::vector<uint8_t> p) {
+    dec::RansHistory h(memory);
+    std::vector<uint32_t> scratch(chunk[0].codes.size());
+    EXPECT_EQ(dec::RansUnpack(first.data(), first.size(), 1, chunk[0].run_length, memory, scratch.data(), &h),
+              MPCA_OK);
+    return unpack(p, &h);
+  };
+  EXPECT_EQ(with_first(packed), MPCA_OK);
+  EXPECT_EQ(back, chunk[1].codes);
+  for (uint8_t source : {0, 2, 17}) {
+    std::vector<uint8_t> bad = packed;
+    bad[1] = source;
+    EXPECT_EQ(with_first(bad), MPCA_ERROR_ENTROPY) << "source " << int(source);
+  }
+  std::vector<uint8_t> bad = packed;
+  bad[0] = 6;
+  EXPECT_EQ(with_first(bad), MPCA_ERROR_ENTROPY);
+  EXPECT_EQ(memory.used(), 0u);
+}
+
+struct Encoded {
+  std::vector<uint8_t> with, without;
+};
+const Encoded& Files() {
+  static const Encoded files = [] {
+    const Animation a = corpus::GenerateFamily(corpus::Family::kCrossing, {24, 60, 30.0});
+    EncodeOptions o;
+    o.target_error = 0.05;
+    Encoded e;
+    e.with = EncodeMotion(a, o).bytes;
+    o.table_references = false;
+    e.without = EncodeMotion(a, o).bytes;
+    return e;
+  }();
+  return files;
+}
+
+TEST(TableReferences, FilesDecodeExactlyAsWithoutThemAndAreSmaller) {
+  const Encoded& f = Files();
+  ASSERT_EQ(f.with[8], 7);
+  ASSERT_EQ(f.without[8], 6);
+  EXPECT_LT(f.with.size(), f.without.size());
+  // Lossless: the same integers, so the same frames, bit for bit.
+  test::ExpectSameFrames(f.with, f.without);
+}
+
+mpca_status Open(const std::vector<uint8_t>& file) { return test::OpenStatus(file); }
+
+// Offsets in the PALN payload of each entry's width-8 `packed` bytes.
+std::vector<size_t> PackedOffsets(const test::RawChunk& paln) {
+  std::vector<size_t> out;
+  format::ByteReader in(paln.payload.data(), paln.payload.size());
+  while (in.remaining() > 0) {
+    in.U32();  // map reference
+    in.U16();
+    const uint32_t runs = in.U32();
+    in.U32();
+    in.Take(size_t(runs) * 4);
+    in.U8();
+    const uint8_t width = in.U8();
+    const uint32_t size = in.U32();
+    if (width == format::kWidthRans) out.push_back(in.position());
+    in.Take(size);
+    EXPECT_TRUE(in.ok());
+    if (!in.ok()) break;
+  }
+  return out;
+}
+
+// In a whole file: a reuse relabelled 6.0 (modes 3 to 5 are version 7's),
+// and the new byte's defects, each ENTROPY where the decoder meets them.
+TEST(TableReferences, DefectsInAFileAreEntropy) {
+  const Encoded& f = Files();
+  ASSERT_EQ(Open(f.with), MPCA_OK);
+  test::RawFile raw = test::SplitChunks(f.with);
+  const int paln = test::FindChunk(raw, format::kChunkPartAlignment);
+  ASSERT_GE(paln, 0);
+  const std::vector<size_t> offsets = PackedOffsets(raw.chunks[size_t(paln)]);
+  size_t index = 0;  // the first reuse, and how many width-8 arrays come before it
+  while (index < offsets.size() && raw.chunks[size_t(paln)].payload[offsets[index]] < rans::kReferenceMode) ++index;
+  ASSERT_LT(index, offsets.size()) << "no PALN array reuses tables";
+  const size_t at = offsets[index];
+  auto edited = [&](size_t offset, uint8_t value) {
+    test::RawFile e = raw;
+    e.chunks[size_t(paln)].payload[offset] = value;
+    return test::JoinChunks(e);
+  };
+  test::RawFile six = raw;
+  six.header[8] = 6;
+  EXPECT_EQ(Open(test::JoinChunks(six)), MPCA_ERROR_ENTROPY);
+  EXPECT_EQ(Open(edited(at + 1, 0)), MPCA_ERROR_ENTROPY);
+  EXPECT_EQ(Open(edited(at + 1, uint8_t(index + 1))), MPCA_ERROR_ENTROPY);  // before the chunk's first
+  EXPECT_EQ(Open(edited(at + 1, 17)), MPCA_ERROR_ENTROPY);
+  EXPECT_EQ(Open(edited(at, 6)), MPCA_ERROR_ENTROPY);
+  // A 6.0 file relabelled 7.0 is a 7.0 file (version 7 only adds modes).
+  test::RawFile seven = test::SplitChunks(f.without);
+  seven.header[8] = 7;
+  EXPECT_EQ(Open(test::JoinChunks(seven)), MPCA_OK);
+}
+
+// Every allocation of opening the 7.0 conformance file refused in turn:
+// each open fails cleanly with every block given back (the chunks' kept
+// counts among them), and with no refusal it opens.
+TEST(TableReferences, EveryRefusedAllocationFailsCleanly) {
+  const std::vector<uint8_t> file =
+      io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/crossing-r24f60-tables-v7.0.mpca");
+  ASSERT_EQ(file[8], 7);
+  test::ExpectEveryRefusedAllocationFailsCleanly(file);
+}
+
+}  // namespace
