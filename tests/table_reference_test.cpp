@@ -8,7 +8,9 @@
 // the new fields is ENTROPY; every refused allocation fails cleanly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -18,8 +20,11 @@
 #include "codec/dec/dec_rans.h"
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_rans.h"
+#include "codec/enc/enc_stream.h"
+#include "codec/enc/enc_topology.h"
 #include "codec/enc/encoder.h"
 #include "corpus/families.h"
+#include "corpus/generator.h"
 #include "format/byte_reader.h"
 #include "format/format_shared.h"
 #include "io/file_util.h"
@@ -105,6 +110,67 @@ TEST(TableReferences, APayloadWorkedOutByHand) {
   dec::RansHistory again(memory);
   ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 1, 2, memory, codes, &again), MPCA_OK);
   EXPECT_EQ(dec::RansUnpack(next_slot.data(), next_slot.size(), 1, 1, memory, codes, &again), MPCA_ERROR_ENTROPY);
+}
+
+// The ring holds 16: with 17 arrays decoded, source 16 (the ring's wrap) is
+// the second, and source 17 is ENTROPY though that array was decoded.
+TEST(TableReferences, OnlyTheLast16ArraysCanBeSources) {
+  const std::vector<uint8_t> first = {0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory history(memory);
+  uint32_t codes[2];
+  for (int i = 0; i < 17; ++i)
+    ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 1, 2, memory, codes, &history), MPCA_OK);
+  std::vector<uint8_t> second = {3, 16, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03};
+  EXPECT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_OK);
+  EXPECT_EQ(codes[0], 0u);
+  second[1] = 17;
+  EXPECT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_ERROR_ENTROPY);
+}
+
+// Counts are merged in 64 bits: token 0 at 2^32 - 1 in all 21 contexts
+// and token 1 in one give mode 0 the table 3881, 158, 1... (a 32-bit sum
+// would wrap to near 2^32 and give 2019, 2020). The code 0 with x = 2161 *
+// 4096 + 1767 ends at 3881 * 2161 + 1767 = 2^23.
+TEST(TableReferences, CountsAreMergedIn64Bits) {
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory history(memory);
+  history.ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
+  ASSERT_NE(history.ring, nullptr);
+  std::memset(history.ring, 0, sizeof(dec::RansTableSet) * rans::kTableSources);
+  for (uint32_t c = 0; c < rans::kMaxContexts; ++c) history.ring[0].counts[c][0] = 0xFFFFFFFFu;
+  history.ring[0].counts[0][1] = 0xFFFFFFFFu;
+  history.count = 1;
+  const std::vector<uint8_t> payload = {3, 1, 0, 0, 0, 0, 231, 22, 135, 0};
+  uint32_t code = 9;
+  EXPECT_EQ(dec::RansUnpack(payload.data(), payload.size(), 1, 1, memory, &code, &history), MPCA_OK);
+  EXPECT_EQ(code, 0u);
+}
+
+// An array coded in mode 0 still counts its tokens per mode 2 context,
+// the element above included: the first payload decoded as 2 runs of 1
+// (codes 1, 0) leaves token 1 in context 0 and token 0 in context 7 (its
+// element above has token 1). Mode 5 then codes context 0 with token 0 at
+// 61 slots (token 1 at 558): x = 137518 * 4096 + 10 ends at 2^23. Counted
+// without the element above, context 0 would give token 0 527 slots.
+// And what an array leaves is its own counts, not its source's.
+TEST(TableReferences, EveryArrayLeavesItsOwnCountsPerMode2Context) {
+  const std::vector<uint8_t> first = {0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  const std::vector<uint8_t> second = {5, 1, 0, 0, 0, 0, 10, 224, 146, 33};
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory history(memory);
+  uint32_t codes[2];
+  ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 2, 1, memory, codes, &history), MPCA_OK);
+  EXPECT_EQ(codes[0], 1u);
+  EXPECT_EQ(codes[1], 0u);
+  EXPECT_EQ(history.ring[0].counts[0][1], 1u);
+  EXPECT_EQ(history.ring[0].counts[7][0], 1u);
+  EXPECT_EQ(history.ring[0].counts[0][0], 0u);
+  ASSERT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_OK);
+  EXPECT_EQ(codes[0], 0u);
+  for (uint32_t c = 0; c < rans::kMaxContexts; ++c)
+    for (uint32_t t = 0; t < rans::kTokenCount; ++t)
+      EXPECT_EQ(history.ring[1].counts[c][t], c == 0 && t == 0 ? 1u : 0u) << "context " << c << " token " << t;
 }
 
 // A small deterministic generator (the same values on every platform).
@@ -227,6 +293,114 @@ TEST(TableReferences, AReuseWithoutAnEarlierArrayIsEntropy) {
   bad[0] = 6;
   EXPECT_EQ(with_first(bad), MPCA_ERROR_ENTROPY);
   EXPECT_EQ(memory.used(), 0u);
+}
+
+// A stream written directly (enc::WriteStream) of eight strips of a grid,
+// each part with its own maps and arrays of like statistics: every chunk
+// but PART and ALGN has arrays that reuse an earlier one's tables.
+std::vector<uint8_t> ManyPartsFile(bool table_references) {
+  static const uint32_t side = 40, n = side * side, frames = 120, k = 3, strips = 8;
+  static const std::vector<uint32_t> triangles = corpus::GridTriangles(side);
+  Lcg g{11};
+  auto array = [&](uint32_t runs, uint32_t run_length, float step, uint32_t scale) {
+    enc::QuantizedArray a;
+    a.runs = runs;
+    a.run_length = run_length;
+    a.steps.assign(runs, step);
+    for (size_t i = 0; i < size_t(runs) * run_length; ++i) {
+      const int32_t magnitude = int32_t(g.Code(scale));
+      a.values.push_back(g.Next() % 2 ? magnitude : -magnitude);
+    }
+    return a;
+  };
+  enc::StreamContents c;
+  c.vertex_count = n;
+  c.frame_count = frames;
+  c.triangle_count = uint32_t(triangles.size() / 3);
+  c.topology = enc::EncodeTopology(triangles, n).payload;
+  c.multipart = true;
+  c.rans = true;
+  c.table_references = table_references;
+  c.triangles = &triangles;
+  c.parts.resize(strips);
+  for (uint32_t p = 0; p < strips; ++p) {
+    enc::PartStream& part = c.parts[p];
+    for (uint32_t v = p * n / strips; v < (p + 1) * n / strips; ++v) part.vertices.push_back(v);
+    const uint32_t m = uint32_t(part.vertices.size());
+    part.weights.assign(m, 255);
+    part.component_count = k;
+    part.own_alignment = true;
+    part.alignment = array(12, frames, 1e-3f, 3);
+    for (uint32_t f = 0; f < frames; ++f)  // near the identity: 1 on the diagonal
+      for (uint32_t e : {0u, 5u, 10u}) part.alignment.values[size_t(e) * frames + f] += 1000;
+    // Small codes (about one bit each), where rANS beats zstd even on
+    // a chunk's first array, so that the later ones can reuse.
+    part.mean = array(3, m, 1e-3f, 1);
+    part.bases = array(3 * k, m, 1e-3f, 1);
+    part.coefficients = array(k, frames, 1e-2f, 1);
+  }
+  return enc::WriteStream(c);
+}
+
+// Per chunk, the mode byte of each width-8 array and where its packed
+// bytes start in the chunk's payload.
+struct Rans {
+  uint8_t mode;
+  size_t at;
+};
+std::map<uint32_t, std::vector<Rans>> Modes(const std::vector<uint8_t>& file) {
+  std::map<uint32_t, std::vector<Rans>> out;
+  const bool references = file[8] >= 6;
+  for (const test::RawChunk& c : test::SplitChunks(file).chunks) {
+    if (c.type != format::kChunkMean && c.type != format::kChunkBases && c.type != format::kChunkCoefficients &&
+        c.type != format::kChunkPartAlignment && c.type != format::kChunkParts)
+      continue;
+    format::ByteReader in(c.payload.data(), c.payload.size());
+    if (c.type == format::kChunkParts) in.Take(size_t(in.U32()) * 9);
+    while (in.remaining() > 0) {
+      if (references && c.type == format::kChunkPartAlignment) in.Take(6);
+      const uint32_t runs = in.U32();
+      in.U32();
+      in.Take(size_t(runs) * 4);
+      in.U8();
+      const uint8_t width = in.U8();
+      const uint32_t size = in.U32();
+      const size_t at = in.position();
+      const uint8_t* packed = in.Take(size);
+      if (!in.ok()) break;
+      if (width == format::kWidthRans) out[c.type].push_back({packed[0], at});
+    }
+  }
+  return out;
+}
+
+// Every chunk's histories in one file: MEAN, BASE and COEF are decoded
+// part by part, interleaved, each with its own; PALN has its own (in
+// version 6's layout, though this file takes no map reference). The file
+// decodes to the frames of the same stream without table references (a
+// 5.0 file), and a source reaching before its chunk's first width-8 array
+// is ENTROPY in each chunk.
+TEST(TableReferences, EachChunkHasItsOwnHistory) {
+  const std::vector<uint8_t> with = ManyPartsFile(true), without = ManyPartsFile(false);
+  ASSERT_EQ(with[8], 7);
+  ASSERT_EQ(without[8], 5);
+  EXPECT_LT(with.size(), without.size());
+  const auto modes = Modes(with);
+  const test::RawFile raw = test::SplitChunks(with);
+  for (uint32_t chunk : {format::kChunkMean, format::kChunkBases, format::kChunkCoefficients,
+                         format::kChunkPartAlignment}) {
+    ASSERT_TRUE(modes.count(chunk));
+    const std::vector<Rans>& m = modes.at(chunk);
+    EXPECT_LT(m[0].mode, rans::kReferenceMode);  // a chunk's first array has nothing to reuse
+    size_t i = 1;
+    while (i < m.size() && m[i].mode < rans::kReferenceMode) ++i;
+    ASSERT_LT(i, m.size()) << "no reuse in chunk " << chunk;
+    test::RawFile edited = raw;
+    edited.chunks[size_t(test::FindChunk(raw, chunk))].payload[m[i].at + 1] = uint8_t(i + 1);
+    EXPECT_EQ(test::OpenStatus(test::JoinChunks(edited)), MPCA_ERROR_ENTROPY) << "chunk " << chunk;
+  }
+  test::ExpectSameFrames(with, without);
+  test::ExpectEveryRefusedAllocationFailsCleanly(with);
 }
 
 struct Encoded {

@@ -57,18 +57,35 @@ void NormalizeCounts(const uint64_t* counts, F* freq) {
   uint64_t total = 0;
   for (uint32_t t = 0; t < kTokenCount; ++t) total += counts[t];
   int64_t sum = 0;
+  // Most tokens of a table left for later arrays share one count (none
+  // seen): one 64-bit division for each run of equal counts.
+  uint64_t last_count = 0, share = 0;
   for (uint32_t t = 0; t < kTokenCount; ++t) {
-    const uint64_t share = counts[t] * kProbScale / total;
+    if (counts[t] != last_count) last_count = counts[t], share = counts[t] * kProbScale / total;
     freq[t] = F(counts[t] == 0 ? 0 : share > 0 ? share : 1);
     sum += int64_t(freq[t]);
   }
-  uint32_t order[kTokenCount];
-  for (uint32_t t = 0; t < kTokenCount; ++t) order[t] = t;
-  std::stable_sort(order, order + kTokenCount, [&](uint32_t a, uint32_t b) { return counts[a] > counts[b]; });
   int64_t diff = int64_t(kProbScale) - sum;
-  if (diff > 0) freq[order[0]] = F(freq[order[0]] + uint32_t(diff));
-  // At most 59 tokens of at least 1 each always fit in 4096.
-  for (uint32_t i = 0; diff < 0; i = (i + 1) % kTokenCount)
+  if (diff > 0) {
+    uint32_t most = 0;  // the first of the largest counts
+    for (uint32_t t = 1; t < kTokenCount; ++t)
+      if (counts[t] > counts[most]) most = t;
+    freq[most] = F(freq[most] + uint32_t(diff));
+    return;
+  }
+  // Tokens at 1 are passed over by the round, so only those above 1 are
+  // put in order (by insertion, stable: a decoder does this per context of
+  // every array that reuses tables, and most tokens sit at 1).
+  uint32_t order[kTokenCount], n = 0;
+  for (uint32_t t = 0; t < kTokenCount; ++t) {
+    if (freq[t] <= 1) continue;
+    uint32_t k = n++;
+    for (; k > 0 && counts[order[k - 1]] < counts[t]; --k) order[k] = order[k - 1];
+    order[k] = t;
+  }
+  // At most 59 tokens of at least 1 each always fit in 4096, so the round
+  // always finds a token above 1.
+  for (uint32_t i = 0; diff < 0; i = (i + 1) % n)
     if (freq[order[i]] > 1) freq[order[i]] = F(freq[order[i]] - 1), ++diff;
 }
 

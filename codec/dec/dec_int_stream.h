@@ -46,7 +46,7 @@ struct IntegerOutput {
 
 // Reads a quantized array whose shape the header already fixed and writes
 // out[r * run_length + i] = q * step[r] into `out` (runs * run_length floats).
-// Predictor 3 is accepted only with `mesh` (a version 4, 5 or 6 MEAN or BASE
+// Predictor 3 is accepted only with `mesh` (a version 4 to 7 MEAN or BASE
 // array), width 8 only with `rans` (version 5 and later). With `history`
 // (version 7: the chunk's width-8 arrays so far) a width-8 array may code
 // with an earlier one's tables, and is added to it.

@@ -3,24 +3,35 @@
 #include "codec/common/rans_tokens.h"
 #include "format/byte_reader.h"
 
+#include <cstring>
+
 namespace mpca::dec {
 namespace {
 
 using namespace rans;
 
-struct Freed {
-  Memory& memory;
-  void* p = nullptr;
-  ~Freed() { memory.Free(p); }
-};
-
-// One context's table: the token of each of the 4096 slots, and each
-// token's frequency and first slot.
+// One context's table: each token's frequency and first slot (start[59] =
+// 4096), and the token holding each 64th slot, from which a slot's token is
+// the next few at most: a 64-byte index instead of one byte for each of the
+// 4096 slots, which filling cost more than decoding on the small arrays of
+// a file of many parts (version 7 codes them in up to 21 contexts).
+constexpr uint32_t kBucketBits = 6;
 struct Table {
   bool used = false;
   uint16_t freq[kTokenCount];
-  uint16_t start[kTokenCount];
+  uint16_t start[kTokenCount + 1];
+  uint8_t first[kProbScale >> kBucketBits];
 };
+
+// The n (1 to 31) extra bits at bit `bit` of raw, least significant first:
+// the five bytes that hold them read at once (the caller checked that they
+// lie within raw_size).
+uint32_t ExtraBitsAt(const uint8_t* raw, uint32_t raw_size, uint64_t bit, uint32_t n) {
+  const uint64_t at = bit / 8;
+  uint64_t window = 0;
+  for (uint32_t i = 0; i < 5 && at + i < raw_size; ++i) window |= uint64_t(raw[at + i]) << (8 * i);
+  return uint32_t((window >> (bit % 8)) & ((uint64_t(1) << n) - 1));
+}
 
 // A frequency: one byte under 128, else two (LEB128, low seven bits first).
 bool Frequency(format::ByteReader& in, uint32_t* v) {
@@ -70,20 +81,19 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
     const uint8_t source = in.U8();
     if (!in.ok() || source == 0 || source > kTableSources || source > history->count) return MPCA_ERROR_ENTROPY;
     const RansTableSet& left = history->ring[(history->count - source) % kTableSources];
-    uint64_t merged[kMaxContexts][kTokenCount] = {};
-    for (uint32_t c = 0; c < kMaxContexts; ++c)
-      for (uint32_t s = 0; s < kTokenCount; ++s) merged[ContextInMode(mode, c)][s] += left.counts[c][s];
-    for (uint32_t c = 0; c < ContextCount(mode); ++c) HistoryTable(merged[c], freq[c]);
+    for (uint32_t d = 0; d < ContextCount(mode); ++d) {
+      uint64_t merged[kTokenCount] = {};
+      for (uint32_t c = 0; c < kMaxContexts; ++c)
+        if (ContextInMode(mode, c) == d)
+          for (uint32_t s = 0; s < kTokenCount; ++s) merged[s] += left.counts[c][s];
+      HistoryTable(merged, freq[d]);
+    }
   } else {
     if (mode >= kModeCount) return MPCA_ERROR_ENTROPY;
     if (mpca_status s = ReadTables(in, ContextCount(mode), freq); s != MPCA_OK) return s;
   }
   const uint32_t contexts = ContextCount(mode);
   Table tables[kMaxContexts];
-  Freed slots_scratch{memory};
-  uint8_t* slots = memory.Array<uint8_t>(uint64_t(contexts) * kProbScale);
-  slots_scratch.p = slots;
-  if (!slots) return memory.status();
   for (uint32_t c = 0; c < contexts; ++c) {
     Table& t = tables[c];
     uint32_t cum = 0;
@@ -91,13 +101,13 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
       const uint32_t f = freq[c][s];
       t.freq[s] = uint16_t(f);
       t.start[s] = uint16_t(cum);
-      for (uint32_t k = 0; k < f; ++k) slots[c * kProbScale + cum + k] = uint8_t(s);
+      // The 64th slots this token holds.
+      for (uint32_t b = (cum + (1u << kBucketBits) - 1) >> kBucketBits; (b << kBucketBits) < cum + f; ++b)
+        t.first[b] = uint8_t(s);
       cum += f;
     }
+    t.start[kTokenCount] = uint16_t(cum);
     t.used = cum != 0;
-  }
-  if (history && !history->ring) {
-    if (!(history->ring = memory.Array<RansTableSet>(kTableSources))) return memory.status();
   }
   const uint32_t raw_size = in.U32();
   const uint8_t* raw = in.Take(raw_size);
@@ -106,8 +116,14 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   if (!state) return MPCA_ERROR_ENTROPY;
   uint32_t x = uint32_t(state[0]) | uint32_t(state[1]) << 8 | uint32_t(state[2]) << 16 | uint32_t(state[3]) << 24;
   if (x < kStateLow || x >= 0x80000000u) return MPCA_ERROR_ENTROPY;
-  // Version 7: the tokens coded, per mode 2 context, for the arrays after.
-  RansTableSet counted = {};
+  // Version 7: the tokens coded, per mode 2 context, for the arrays after,
+  // counted into the ring's next entry (the source's tables are made).
+  RansTableSet* counted = nullptr;
+  if (history) {
+    if (!history->ring && !(history->ring = memory.Array<RansTableSet>(kTableSources))) return memory.status();
+    counted = &history->ring[history->count % kTableSources];
+    std::memset(counted, 0, sizeof *counted);
+  }
   const uint8_t* stream = packed + in.position();
   const size_t stream_size = in.remaining();
   size_t next = 0;
@@ -122,7 +138,8 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
       const Table& t = tables[c];
       if (!t.used) return MPCA_ERROR_ENTROPY;
       const uint32_t slot = x & (kProbScale - 1);
-      const uint32_t token = slots[c * kProbScale + slot];
+      uint32_t token = t.first[slot >> kBucketBits];
+      while (slot >= t.start[token + 1]) ++token;  // stops by 58: start[59] = 4096 > slot
       // x < 2^31, so freq * (x >> 12) + slot - start < 2^31 too.
       x = uint32_t(t.freq[token]) * (x >> kProbBits) + slot - t.start[token];
       while (x < kStateLow) {
@@ -133,10 +150,11 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
       uint32_t extra = 0;
       if (n) {
         if (raw_bits - bit < n) return MPCA_ERROR_ENTROPY;
-        for (uint32_t k = 0; k < n; ++k, ++bit) extra |= uint32_t((raw[bit / 8] >> (bit % 8)) & 1) << k;
+        extra = ExtraBitsAt(raw, raw_size, bit, n);
+        bit += n;
       }
       codes[uint64_t(r) * run_length + j] = CodeOf(token, extra);
-      if (history) ++counted.counts[mode == 2 ? c : ContextOf(2, previous, before, above)][token];
+      if (counted) ++counted->counts[mode == 2 ? c : ContextOf(2, previous, before, above)][token];
       before = previous;
       previous = token;
     }
@@ -146,10 +164,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   if (x != kStateLow || next != stream_size) return MPCA_ERROR_ENTROPY;
   if (raw_size != (bit + 7) / 8) return MPCA_ERROR_ENTROPY;
   if (bit % 8 && (raw[bit / 8] >> (bit % 8)) != 0) return MPCA_ERROR_ENTROPY;
-  if (history) {
-    history->ring[history->count % kTableSources] = counted;
-    ++history->count;
-  }
+  if (history) ++history->count;
   return MPCA_OK;
 }
 

@@ -22,7 +22,12 @@ struct RansHistory {
   explicit RansHistory(Memory& m) : memory(m) {}
   RansHistory(const RansHistory&) = delete;
   RansHistory& operator=(const RansHistory&) = delete;
-  ~RansHistory() { memory.Free(ring); }
+  ~RansHistory() { Release(); }
+  // Frees the ring once the chunk's arrays are decoded.
+  void Release() {
+    memory.Free(ring);
+    ring = nullptr;
+  }
   Memory& memory;
   RansTableSet* ring = nullptr;
   uint64_t count = 0;  // width-8 arrays of the chunk so far

@@ -115,6 +115,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   if (s == MPCA_OK)
     s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights, nullptr, rules.rans, nullptr, nullptr,
                              tables);
+  part_tables.Release();
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
   // Ids below N and distinct within a part (in any order: encoders order
   // them for prediction); weights positive; every vertex covered.
@@ -501,6 +502,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   memory.Free(adjacency.offsets);
   memory.Free(adjacency.indices);
   memory.Free(adjacency.local);
+  for (RansHistory* h : {&mean_tables, &bases_tables, &coefficient_tables}) h->Release();
   if (s != MPCA_OK) return s;
   if (mean_in.remaining() || bases_in.remaining() || coef_in.remaining()) return MPCA_ERROR_MALFORMED;
 

@@ -307,6 +307,8 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   }
   if (rans_used) *rans_used = best.width == format::kWidthRans;
   if (history && best.width == format::kWidthRans) {
+    // Only the last kTableSources can be reused: the older are dropped.
+    if (history->sets.size() == rans::kTableSources) history->sets.erase(history->sets.begin());
     history->sets.push_back(std::move(rans_set));
     history->referenced |= rans_reused;
   }

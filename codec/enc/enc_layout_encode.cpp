@@ -259,9 +259,9 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   best_contents.table_references = o.table_references;
   best.bytes = WriteStream(best_contents);
   // The self-check decoded the attempt's file, not this one. Its frames
-  // are the same (map references and the zstd level change no value), so
-  // what is left to check is that it opens: a file the encoder cannot
-  // read back is its own bug, refused here rather than written.
+  // are the same (map and table references and the zstd level change no
+  // value), so what is left to check is that it opens: a file the encoder
+  // cannot read back is its own bug, refused here rather than written.
   if (!FileOpens(best.bytes)) throw std::logic_error("the final file does not open");
   return best;
 }

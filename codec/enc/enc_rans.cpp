@@ -208,10 +208,10 @@ std::vector<std::array<double, kTokenCount>> CodeLengths(const std::vector<Table
 }
 
 // The estimated bits of coding `counts` (per context of a mode) with the
-// tables an earlier array left (their code lengths `bits`), the mode and
-// source bytes included.
+// tables an earlier array left (their code lengths `bits`), the source
+// byte included (the mode byte, as in Plan's estimates, is not).
 double ReusedCost(const std::vector<Table>& counts, const std::vector<std::array<double, kTokenCount>>& bits) {
-  double total = 16;
+  double total = 8;
   for (size_t c = 0; c < counts.size(); ++c)
     for (uint32_t s = 0; s < kTokenCount; ++s) total += double(counts[c][s]) * bits[c][s];
   return total;

@@ -20,8 +20,8 @@ struct RansTableSet {
   std::array<std::vector<std::array<double, rans::kTokenCount>>, rans::kModeCount> code_lengths;
 };
 
-// Version 7: the table sets of a chunk's width-8 arrays so far, in order
-// (the last rans::kTableSources are the ones an array may reuse).
+// Version 7: what the last rans::kTableSources width-8 arrays of a chunk
+// left, oldest first (WriteQuantizedArray drops the older ones).
 struct RansHistory {
   std::vector<RansTableSet> sets;
   bool referenced = false;  // some array of the chunk reused a set (mode 3)

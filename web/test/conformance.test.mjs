@@ -131,6 +131,35 @@ function hasChunk(file, type) {
   return false;
 }
 
+// Per chunk, the mode byte of each width-8 array of a 6.0 or 7.0 file.
+function ransModes(file) {
+  const b = fs.readFileSync(file);
+  const v = new DataView(b.buffer, b.byteOffset, b.byteLength);
+  const out = new Map();
+  for (let at = 12; at + 9 <= b.length;) {
+    const type = b.toString('latin1', at, at + 4);
+    const length = v.getUint32(at + 4, true);
+    const end = at + 9 + length;
+    if (['PART', 'MEAN', 'BASE', 'COEF', 'PALN'].includes(type)) {
+      let p = at + 9 + (type === 'PART' ? 4 + 9 * v.getUint32(at + 9, true) : 0);
+      const modes = [];
+      while (p < end) {
+        if (type === 'PALN') p += 6;
+        const runs = v.getUint32(p, true);
+        p += 8 + 4 * runs;
+        const width = b[p + 1];
+        const size = v.getUint32(p + 2, true);
+        p += 6;
+        if (width === 8) modes.push(b[p]);
+        p += size;
+      }
+      out.set(type, modes);
+    }
+    at = end + 4;
+  }
+  return out;
+}
+
 const hasShared = (d) => d.windows.some((w) => w.parts.some((p) => p.weights.some((x) => x < 1)));
 
 // name, generator args, encoder args, expected major, extra checks
@@ -193,7 +222,7 @@ test('shared corpus entries, default settings', async (t) => {
   if (!haveShared()) return t.skip(`no shared corpus at ${SHARED_CORPUS} (set MPCA_SHARED_CORPUS)`);
   const tmp = tempDir();
   try {
-    // chickenCrossing at 0.1 %: every table-reuse mode (3 to 5) in every chunk.
+    // chickenCrossing at 0.1 %: table reuse in every chunk of arrays, in each of modes 3 to 5.
     for (const [entry, major, args] of [['horse-gallop', 7, []], ['Fox', 7, []], ['chickenCrossing', 7, ['--target-error', '0.1']]]) {
       const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
       if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
@@ -201,6 +230,15 @@ test('shared corpus entries, default settings', async (t) => {
       const d = await checkAgainstOracle(t, file, tmp);
       t.diagnostic(`${entry}: version ${d.info.versionMajor}.${d.info.versionMinor}, ${d.info.partCount} parts`);
       assert.equal(d.info.versionMajor, major);
+      if (entry === 'chickenCrossing') {
+        // reuse in every chunk of arrays, and every reuse mode in the file
+        const modes = ransModes(file);
+        for (const chunk of ['MEAN', 'BASE', 'COEF', 'PALN']) {
+          assert.ok((modes.get(chunk) || []).some((m) => m >= 3), `${entry}: no reuse in ${chunk}`);
+        }
+        const all = [...modes.values()].flat();
+        for (const m of [3, 4, 5]) assert.ok(all.includes(m), `${entry}: no mode ${m}`);
+      }
       checkTimes(t, d, file, tmp);
     }
   } finally {

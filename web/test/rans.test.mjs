@@ -88,3 +88,39 @@ test('a reuse of the tables an earlier array left, worked out by hand', () => {
   nextSlot[7] = 0xD2;
   fails(nextSlot, withFirst());
 });
+
+// tests/table_reference_test.cpp's other hand-worked cases.
+test('only the last 16 arrays can be sources', () => {
+  const history = new TableHistory(budget);
+  for (let i = 0; i < 17; i++) ransCodes(Uint8Array.from(handWorked), 0, handWorked.length, 1, 2, budget, history);
+  const second = Uint8Array.from([3, 16, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03]);
+  assert.deepEqual(Array.from(ransCodes(second, 0, second.length, 1, 1, budget, history)), [0]);
+  second[1] = 17;
+  assert.throws(() => ransCodes(second, 0, second.length, 1, 1, budget, history),
+    (e) => e instanceof MpcaError && e.status === Status.ENTROPY);
+});
+
+test('counts are merged as exact integers past 2^32', () => {
+  const history = new TableHistory(budget);
+  history.reserve();
+  const counts = new Uint32Array(21 * 59);
+  for (let c = 0; c < 21; c++) counts[59 * c] = 0xFFFFFFFF;
+  counts[1] = 0xFFFFFFFF;
+  history.push(counts);
+  const payload = Uint8Array.from([3, 1, 0, 0, 0, 0, 231, 22, 135, 0]); // token 0 at 3881 slots
+  assert.deepEqual(Array.from(ransCodes(payload, 0, payload.length, 1, 1, budget, history)), [0]);
+});
+
+test('a mode 0 array counts per mode 2 context, the element above included', () => {
+  const history = new TableHistory(budget);
+  assert.deepEqual(Array.from(ransCodes(Uint8Array.from(handWorked), 0, handWorked.length, 2, 1, budget, history)), [1, 0]);
+  const left = history.ring[0];
+  assert.equal(left[59 * 0 + 1], 1);
+  assert.equal(left[59 * 7 + 0], 1);
+  assert.equal(left[59 * 0 + 0], 0);
+  const second = Uint8Array.from([5, 1, 0, 0, 0, 0, 10, 224, 146, 33]); // context 0: token 0 at 61 slots
+  assert.deepEqual(Array.from(ransCodes(second, 0, second.length, 1, 1, budget, history)), [0]);
+  // what the second leaves is its own counts: token 0 in context 0, nothing else
+  const own = history.ring[1];
+  for (let i = 0; i < 21 * 59; i++) assert.equal(own[i], i === 0 ? 1 : 0);
+});
