@@ -112,20 +112,52 @@ TEST(TableReferences, APayloadWorkedOutByHand) {
   EXPECT_EQ(dec::RansUnpack(next_slot.data(), next_slot.size(), 1, 1, memory, codes, &again), MPCA_ERROR_ENTROPY);
 }
 
-// The ring holds 16: with 17 arrays decoded, source 16 (the ring's wrap) is
-// the second, and source 17 is ENTROPY though that array was decoded.
+// The ring holds 16. Arrays 0 to 16 alternate between the hand-worked
+// first array (A, even) and one code 0 in a table of token 0 alone (B,
+// odd); the hand-worked reuse decodes only from A's counts (from B's,
+// token 0 has 558 slots, and from A's counted twice into one slot, 766).
+// At count 17: source 1 is array 16 (A, in the slot array 0 had), 2 is
+// array 15 (B), 15 is array 2 (A), 16 is array 1 (B, the ring's wrap),
+// and 17 is ENTROPY though array 0 was decoded.
 TEST(TableReferences, OnlyTheLast16ArraysCanBeSources) {
-  const std::vector<uint8_t> first = {0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  const std::vector<uint8_t> a = {0, 2, 0x80, 0x10, 0x80, 0x10, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02};
+  const std::vector<uint8_t> b = {0, 1, 0x80, 0x20, 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00};
   dec::Memory memory(nullptr, uint64_t(1) << 30);
   dec::RansHistory history(memory);
   uint32_t codes[2];
-  for (int i = 0; i < 17; ++i)
-    ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 1, 2, memory, codes, &history), MPCA_OK);
-  std::vector<uint8_t> second = {3, 16, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03};
-  EXPECT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_OK);
-  EXPECT_EQ(codes[0], 0u);
-  second[1] = 17;
-  EXPECT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_ERROR_ENTROPY);
+  for (int i = 0; i < 17; ++i) {
+    const std::vector<uint8_t>& p = i % 2 ? b : a;
+    ASSERT_EQ(dec::RansUnpack(p.data(), p.size(), 1, i % 2 ? 1 : 2, memory, codes, &history), MPCA_OK);
+  }
+  for (uint8_t source : {1, 2, 15, 16, 17}) {
+    dec::RansHistory copy(memory);  // each reuse decoded against the same 17 arrays
+    copy.ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
+    ASSERT_NE(copy.ring, nullptr);
+    std::memcpy(copy.ring, history.ring, sizeof(dec::RansTableSet) * rans::kTableSources);
+    copy.count = history.count;
+    const std::vector<uint8_t> reuse = {3, source, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03};
+    const bool from_a = source == 1 || source == 15;
+    EXPECT_EQ(dec::RansUnpack(reuse.data(), reuse.size(), 1, 1, memory, codes, &copy),
+              from_a ? MPCA_OK : MPCA_ERROR_ENTROPY)
+        << "source " << int(source);
+  }
+}
+
+// Mode 4 merges the mode 2 contexts c into c mod 7: a count of token 0 in
+// context 7 gives mode 1's context 0 the table of 558 slots for token 0
+// (x = 15033 * 4096 + 194 ends at 558 * 15033 + 194 = 2^23).
+TEST(TableReferences, Mode4MergesContextsModulo7) {
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::RansHistory history(memory);
+  history.ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
+  ASSERT_NE(history.ring, nullptr);
+  std::memset(history.ring, 0, sizeof(dec::RansTableSet) * rans::kTableSources);
+  history.ring[0].counts[7][0] = 1;
+  history.count = 1;
+  const std::vector<uint8_t> payload = {4, 1, 0, 0, 0, 0, 194, 144, 171, 3};
+  uint32_t code = 9;
+  EXPECT_EQ(dec::RansUnpack(payload.data(), payload.size(), 1, 1, memory, &code, &history), MPCA_OK);
+  EXPECT_EQ(code, 0u);
 }
 
 // Counts are merged in 64 bits: token 0 at 2^32 - 1 in all 21 contexts

@@ -107,7 +107,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
       cum += f;
     }
     t.start[kTokenCount] = uint16_t(cum);
-    t.used = cum != 0;
+    t.used = cum == kProbScale;  // what the checks above leave: 4096 or nothing
   }
   const uint32_t raw_size = in.U32();
   const uint8_t* raw = in.Take(raw_size);

@@ -27,6 +27,7 @@ struct RansHistory {
   void Release() {
     memory.Free(ring);
     ring = nullptr;
+    count = 0;
   }
   Memory& memory;
   RansTableSet* ring = nullptr;
@@ -38,7 +39,9 @@ struct RansHistory {
 // or token without a table entry, a state out of range, bytes missing or
 // left over, non-zero padding, mode 3 without `history` or naming an array
 // it does not hold) is MPCA_ERROR_ENTROPY; scratch comes from `memory`.
-// With `history` the array's tables are added to it.
+// With `history` the array's counts are added to it; after a failed
+// decode the history is not to be used again (the ring's next entry may be
+// part written; every caller abandons the open).
 mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32_t run_length, Memory& memory,
                        uint32_t* codes, RansHistory* history = nullptr);
 

@@ -91,13 +91,37 @@ test('a reuse of the tables an earlier array left, worked out by hand', () => {
 
 // tests/table_reference_test.cpp's other hand-worked cases.
 test('only the last 16 arrays can be sources', () => {
+  // arrays 0 to 16 alternate A (the hand-worked payload) and B (one code 0,
+  // token 0 alone); the reuse decodes from A's counts only
+  const b = [0, 1, 0x80, 0x20, 0, 0, 0, 0, 0x00, 0x00, 0x80, 0x00];
   const history = new TableHistory(budget);
-  for (let i = 0; i < 17; i++) ransCodes(Uint8Array.from(handWorked), 0, handWorked.length, 1, 2, budget, history);
-  const second = Uint8Array.from([3, 16, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03]);
-  assert.deepEqual(Array.from(ransCodes(second, 0, second.length, 1, 1, budget, history)), [0]);
-  second[1] = 17;
-  assert.throws(() => ransCodes(second, 0, second.length, 1, 1, budget, history),
-    (e) => e instanceof MpcaError && e.status === Status.ENTROPY);
+  for (let i = 0; i < 17; i++) {
+    const p = i % 2 ? b : handWorked;
+    ransCodes(Uint8Array.from(p), 0, p.length, 1, i % 2 ? 1 : 2, budget, history);
+  }
+  for (const source of [1, 2, 15, 16, 17]) {
+    const reuse = Uint8Array.from([3, source, 0, 0, 0, 0, 0x5D, 0xD1, 0xE2, 0x03]);
+    const copy = new TableHistory(budget);
+    copy.reserve();
+    copy.ring = history.ring.slice();
+    copy.count = history.count;
+    if (source === 1 || source === 15) {
+      assert.deepEqual(Array.from(ransCodes(reuse, 0, reuse.length, 1, 1, budget, copy)), [0], `source ${source}`);
+    } else {
+      assert.throws(() => ransCodes(reuse, 0, reuse.length, 1, 1, budget, copy),
+        (e) => e instanceof MpcaError && e.status === Status.ENTROPY, `source ${source}`);
+    }
+  }
+});
+
+test('mode 4 merges the mode 2 contexts modulo 7', () => {
+  const history = new TableHistory(budget);
+  history.reserve();
+  const counts = new Uint32Array(21 * 59);
+  counts[59 * 7] = 1;
+  history.push(counts);
+  const payload = Uint8Array.from([4, 1, 0, 0, 0, 0, 194, 144, 171, 3]); // token 0 at 558 slots
+  assert.deepEqual(Array.from(ransCodes(payload, 0, payload.length, 1, 1, budget, history)), [0]);
 });
 
 test('counts are merged as exact integers past 2^32', () => {
