@@ -143,17 +143,22 @@ TEST(TableReferences, OnlyTheLast16ArraysCanBeSources) {
   }
 }
 
+// A history of one array that left no counts yet (the caller sets ring[0]).
+void HoldOneArray(dec::Memory& memory, dec::RansHistory* history) {
+  history->ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
+  ASSERT_NE(history->ring, nullptr);
+  std::memset(history->ring, 0, sizeof(dec::RansTableSet) * rans::kTableSources);
+  history->count = 1;
+}
+
 // Mode 4 merges the mode 2 contexts c into c mod 7: a count of token 0 in
 // context 7 gives mode 1's context 0 the table of 558 slots for token 0
 // (x = 15033 * 4096 + 194 ends at 558 * 15033 + 194 = 2^23).
 TEST(TableReferences, Mode4MergesContextsModulo7) {
   dec::Memory memory(nullptr, uint64_t(1) << 30);
   dec::RansHistory history(memory);
-  history.ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
-  ASSERT_NE(history.ring, nullptr);
-  std::memset(history.ring, 0, sizeof(dec::RansTableSet) * rans::kTableSources);
+  ASSERT_NO_FATAL_FAILURE(HoldOneArray(memory, &history));
   history.ring[0].counts[7][0] = 1;
-  history.count = 1;
   const std::vector<uint8_t> payload = {4, 1, 0, 0, 0, 0, 194, 144, 171, 3};
   uint32_t code = 9;
   EXPECT_EQ(dec::RansUnpack(payload.data(), payload.size(), 1, 1, memory, &code, &history), MPCA_OK);
@@ -167,12 +172,9 @@ TEST(TableReferences, Mode4MergesContextsModulo7) {
 TEST(TableReferences, CountsAreMergedIn64Bits) {
   dec::Memory memory(nullptr, uint64_t(1) << 30);
   dec::RansHistory history(memory);
-  history.ring = memory.Array<dec::RansTableSet>(rans::kTableSources);
-  ASSERT_NE(history.ring, nullptr);
-  std::memset(history.ring, 0, sizeof(dec::RansTableSet) * rans::kTableSources);
+  ASSERT_NO_FATAL_FAILURE(HoldOneArray(memory, &history));
   for (uint32_t c = 0; c < rans::kMaxContexts; ++c) history.ring[0].counts[c][0] = 0xFFFFFFFFu;
   history.ring[0].counts[0][1] = 0xFFFFFFFFu;
-  history.count = 1;
   const std::vector<uint8_t> payload = {3, 1, 0, 0, 0, 0, 231, 22, 135, 0};
   uint32_t code = 9;
   EXPECT_EQ(dec::RansUnpack(payload.data(), payload.size(), 1, 1, memory, &code, &history), MPCA_OK);

@@ -141,4 +141,17 @@ inline uint32_t ContextInMode(uint32_t mode, uint32_t mode2_context) {
   return mode == 0 ? 0 : mode == 1 ? mode2_context % 7 : mode2_context;
 }
 
+// Version 7: the table that an array's counts (`counts[c][t]`, per mode 2
+// context c) leave for context d of an array coded in `mode`: the counts of
+// the mode 2 contexts that fall into d, summed in 64 bits, through
+// HistoryTable (spec 3.1, "Tables left for later arrays").
+template <typename F>
+void LeftTable(const uint32_t (*counts)[kTokenCount], uint32_t mode, uint32_t d, F* freq) {
+  uint64_t merged[kTokenCount] = {};
+  for (uint32_t c = 0; c < kMaxContexts; ++c)
+    if (ContextInMode(mode, c) == d)
+      for (uint32_t t = 0; t < kTokenCount; ++t) merged[t] += counts[c][t];
+  HistoryTable(merged, freq);
+}
+
 }  // namespace mpca::rans

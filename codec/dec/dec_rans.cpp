@@ -81,13 +81,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
     const uint8_t source = in.U8();
     if (!in.ok() || source == 0 || source > kTableSources || source > history->count) return MPCA_ERROR_ENTROPY;
     const RansTableSet& left = history->ring[(history->count - source) % kTableSources];
-    for (uint32_t d = 0; d < ContextCount(mode); ++d) {
-      uint64_t merged[kTokenCount] = {};
-      for (uint32_t c = 0; c < kMaxContexts; ++c)
-        if (ContextInMode(mode, c) == d)
-          for (uint32_t s = 0; s < kTokenCount; ++s) merged[s] += left.counts[c][s];
-      HistoryTable(merged, freq[d]);
-    }
+    for (uint32_t d = 0; d < ContextCount(mode); ++d) LeftTable(left.counts, mode, d, freq[d]);
   } else {
     if (mode >= kModeCount) return MPCA_ERROR_ENTROPY;
     if (mpca_status s = ReadTables(in, ContextCount(mode), freq); s != MPCA_OK) return s;
@@ -132,9 +126,13 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
   for (uint32_t r = 0; r < runs; ++r) {
     uint32_t previous = 0, before = 0;
     for (uint32_t j = 0; j < run_length; ++j) {
+      // The mode 2 context, which the counts need whatever the mode (the
+      // element above is read only where one of them uses it); the mode's
+      // own context follows from it.
       const bool above_needed = mode == 2 || history;
       const uint32_t above = above_needed && r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
-      const uint32_t c = ContextOf(mode, previous, before, above);
+      const uint32_t c2 = ContextOf(2, previous, before, above);
+      const uint32_t c = ContextInMode(mode, c2);
       const Table& t = tables[c];
       if (!t.used) return MPCA_ERROR_ENTROPY;
       const uint32_t slot = x & (kProbScale - 1);
@@ -154,7 +152,7 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
         bit += n;
       }
       codes[uint64_t(r) * run_length + j] = CodeOf(token, extra);
-      if (counted) ++counted->counts[mode == 2 ? c : ContextOf(2, previous, before, above)][token];
+      if (counted) ++counted->counts[c2][token];
       before = previous;
       previous = token;
     }

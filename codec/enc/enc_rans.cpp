@@ -188,14 +188,10 @@ std::vector<uint8_t> Code(const std::vector<uint32_t>& codes, const Tokens& t, c
 }
 
 // The tables `set` leaves for an array coded in `mode` (spec 3.1, modes
-// 3 to 5): per context of the mode, HistoryTable of the counts of the mode 2
-// contexts it merges.
+// 3 to 5), one per context of the mode.
 std::vector<Table> LeftTables(const RansTableSet& set, uint32_t mode) {
-  std::vector<std::array<uint64_t, kTokenCount>> merged(ContextCount(mode));
-  for (uint32_t c = 0; c < kMaxContexts; ++c)
-    for (uint32_t s = 0; s < kTokenCount; ++s) merged[ContextInMode(mode, c)][s] += set.counts[c][s];
-  std::vector<Table> left(merged.size());
-  for (size_t c = 0; c < merged.size(); ++c) HistoryTable(merged[c].data(), left[c].data());
+  std::vector<Table> left(ContextCount(mode));
+  for (uint32_t d = 0; d < left.size(); ++d) LeftTable(set.counts, mode, d, left[d].data());
   return left;
 }
 
@@ -263,7 +259,7 @@ std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs,
     }
   }
   if (used) {
-    for (uint32_t c = 0; c < kMaxContexts; ++c) used->counts[c] = t.counts[c];
+    for (uint32_t c = 0; c < kMaxContexts; ++c) std::copy(t.counts[c].begin(), t.counts[c].end(), used->counts[c]);
     for (uint32_t mode = 0; mode < kModeCount; ++mode) {
       used->left[mode] = LeftTables(*used, mode);
       used->code_lengths[mode] = CodeLengths(used->left[mode]);

@@ -12,7 +12,7 @@ namespace mpca::enc {
 // What one width-8 array leaves for later arrays of its chunk: the tokens
 // it coded, counted per mode 2 context (whatever mode it coded in).
 struct RansTableSet {
-  std::array<std::array<uint32_t, rans::kTokenCount>, rans::kMaxContexts> counts{};
+  uint32_t counts[rans::kMaxContexts][rans::kTokenCount] = {};
   // The tables they give an array coded in mode 0, 1 and 2, and each
   // token's code length under them (made once, for every later array's
   // estimate).
@@ -24,14 +24,14 @@ struct RansTableSet {
 // left, oldest first (WriteQuantizedArray drops the older ones).
 struct RansHistory {
   std::vector<RansTableSet> sets;
-  bool referenced = false;  // some array of the chunk reused a set (mode 3)
+  bool referenced = false;  // some array of the chunk reused a set (modes 3 to 5)
 };
 
 // The width-8 `packed` bytes of `codes` (runs x run_length zigzag codes,
 // run-major): the smallest of the one-table, seven- and 21-context codings
-// and, with `history`, of coding with one of its last sets (mode 3).
-// `used` receives the set the bytes code with; *referenced whether that is
-// a reused one.
+// and, with `history`, of coding with the tables one of its sets leaves, in
+// any mode (modes 3 to 5). `used` receives what this array leaves for the
+// ones after it (its own counts); *referenced whether it reused a set.
 std::vector<uint8_t> RansPack(const std::vector<uint32_t>& codes, uint32_t runs, uint32_t run_length,
                               const RansHistory* history = nullptr, RansTableSet* used = nullptr,
                               bool* referenced = nullptr);
