@@ -10,8 +10,10 @@ rather than assumed. Tools: mesh prediction of means and bases
 (`--no-rans`, version 5.0 files), map references in PALN
 (`--no-map-references`, version 6.0 files), table references, a rANS
 array coding with the tables an earlier array of its chunk left
-(`--no-table-references`, version 7.0 files), and all off (the 1.0 and
-2.0 files of v0.3.0).
+(`--no-table-references`, version 7.0 files), twins, split copies of a
+vertex predicted from their twin and the rest over the welded mesh
+(`--no-twins`, version 8.0 files), and all off (the 1.0 and 2.0 files of
+v0.3.0).
 
     python3 bench/coding_tools.py build            # needs build/mpca-enc
     python3 bench/coding_tools.py build --no-write # print only
@@ -32,7 +34,8 @@ from bench_common import CORPUS, ENTRIES, ROOT, replace_section  # noqa: E402
 TARGETS = ["0.5", "0.1"]
 TOOLS = [("mesh prediction", ["--no-mesh-prediction"]), ("rANS", ["--no-rans"]),
          ("map references", ["--no-map-references"]), ("table references", ["--no-table-references"]),
-         ("all", ["--no-mesh-prediction", "--no-rans", "--no-map-references", "--no-table-references"])]
+         ("twins", ["--no-twins"]),
+         ("all", ["--no-mesh-prediction", "--no-rans", "--no-map-references", "--no-table-references", "--no-twins"])]
 CHUNKS = ["TOPO", "ALGN", "PART", "MEAN", "BASE", "COEF", "PALN"]
 
 

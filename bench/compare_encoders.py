@@ -33,7 +33,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import survey_inputs  # noqa: E402
 
 FAMILIES = ["creature", "rigid-pieces", "biped", "quadruped", "waves", "flag", "drape", "soft-body",
-            "noisy-still", "near-still"]
+            "noisy-still", "near-still", "seamed-biped"]
 TARGETS = ["0.5", "0.1"]
 
 

@@ -7,7 +7,7 @@ the tables are what per-array adaptive or parametric models would save.
 
     python3 bench/entropy_split.py FILE.mpca [...]
 
-Reads version 1, 2, 4, 5, 6 and 7 files (not version 3's windows). Only the
+Reads version 1, 2, 4, 5, 6, 7 and 8 files (not version 3's windows). Only the
 Python standard library is used.
 """
 import struct

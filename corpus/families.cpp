@@ -362,7 +362,7 @@ const std::vector<Family>& AllFamilies() {
   static const std::vector<Family> all = {Family::kRigidPieces, Family::kBiped,    Family::kQuadruped,
                                           Family::kWaves,       Family::kFlag,     Family::kDrape,
                                           Family::kSoftBody,    Family::kNoisyStill, Family::kNearStill,
-                                          Family::kCrossing};
+                                          Family::kCrossing,    Family::kSeamedBiped};
   return all;
 }
 
@@ -378,6 +378,7 @@ std::string FamilyName(Family family) {
     case Family::kNoisyStill: return "noisy-still";
     case Family::kNearStill: return "near-still";
     case Family::kCrossing: return "crossing";
+    case Family::kSeamedBiped: return "seamed-biped";
   }
   return "?";
 }
@@ -403,8 +404,52 @@ Animation GenerateFamily(Family family, const FamilyOptions& o) {
     case Family::kNoisyStill: return Still(o, true);
     case Family::kNearStill: return Still(o, false);
     case Family::kCrossing: return Crossing(o);
+    case Family::kSeamedBiped: {
+      Animation a = SplitAtSeams(Biped(o));
+      a.source = "seamed-biped";
+      return a;
+    }
   }
   throw Error("unknown generated family");
+}
+
+Animation SplitAtSeams(const Animation& in) {
+  const size_t t_count = in.triangle_count();
+  const float* p = in.Frame(0);
+  std::vector<int> chart(t_count);
+  for (size_t t = 0; t < t_count; ++t) {
+    const uint32_t* c = &in.triangles[3 * t];
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; ++k) {
+      e1[k] = double(p[3 * c[1] + k]) - p[3 * c[0] + k];
+      e2[k] = double(p[3 * c[2] + k]) - p[3 * c[0] + k];
+    }
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(n[k]) > std::abs(n[axis])) axis = k;
+    chart[t] = 2 * axis + (n[axis] < 0 ? 1 : 0);
+  }
+  // New ids chart by chart, each vertex of a chart once, in triangle order.
+  std::vector<uint32_t> source;  // new vertex -> input vertex
+  std::vector<uint32_t> triangles(in.triangles.size());
+  std::vector<uint32_t> id(in.vertex_count);
+  for (int c = 0; c < 6; ++c) {
+    std::fill(id.begin(), id.end(), UINT32_MAX);
+    for (size_t t = 0; t < t_count; ++t) {
+      if (chart[t] != c) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = in.triangles[3 * t + k];
+        if (id[v] == UINT32_MAX) id[v] = uint32_t(source.size()), source.push_back(v);
+        triangles[3 * t + k] = id[v];
+      }
+    }
+  }
+  Animation out = SubAnimation(in, source);
+  out.triangles = std::move(triangles);
+  out.fps = in.fps;
+  out.source = in.source;
+  return out;
 }
 
 }  // namespace mpca::corpus

@@ -23,6 +23,7 @@ enum class Family {
   kNoisyStill,   // a still mesh with small independent noise on every vertex
   kNearStill,    // a mesh that barely moves (a slow, tiny sway)
   kCrossing,     // the rigid pieces carried together along a path across the scene, turning (parts share motion)
+  kSeamedBiped,  // the biped as a textured export has it: vertices split where its UV charts meet (SplitAtSeams)
 };
 
 struct FamilyOptions {
@@ -38,5 +39,13 @@ std::string FamilyName(Family family);
 Family FamilyFromName(const std::string& name);
 
 Animation GenerateFamily(Family family, const FamilyOptions& options);
+
+// The animation with its vertices split where box-projected UV charts
+// meet, as an exporter writes a textured mesh: each triangle's chart is
+// the dominant axis (with sign) of its normal in frame 0, and a vertex on
+// triangles of several charts becomes one copy per chart (the copies move
+// together exactly). Vertices are numbered chart by chart, in order of
+// first use, as exporters lay out UV islands.
+Animation SplitAtSeams(const Animation& animation);
 
 }  // namespace mpca::corpus

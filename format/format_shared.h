@@ -13,7 +13,7 @@ constexpr uint8_t kMagic[8] = {0x89, 'M', 'P', 'C', 'A', 0x0D, 0x0A, 0x1A};
 // version 4 is version 2 with mesh prediction (predictor 3) of means and bases.
 // Writers use the oldest version a file fits (1.0 for one part and one
 // window), so older decoders still read it.
-inline constexpr uint16_t kVersionMajor = 7;  // the newest this library reads and writes
+inline constexpr uint16_t kVersionMajor = 8;  // the newest this library reads and writes
 inline constexpr uint16_t kVersionMinor = 0;
 inline constexpr uint16_t kOldestMajor = 1;
 inline constexpr size_t kFileHeaderSize = 12;  // magic + major + minor
@@ -63,6 +63,7 @@ inline constexpr uint8_t kPredictLinear = 2; // difference from 2 x[i-1] - x[i-2
 // Version 4, MEAN and BASE arrays only: difference from the rounded mean of
 // the element's earlier mesh neighbours (codec/common/mesh_neighbours.h).
 inline constexpr uint8_t kPredictMesh = 3;
+inline constexpr uint8_t kPredictWelded = 4;  // v8: predictor 3 over welded twins (PART's twins array)
 
 // Integer stream element widths (bytes per zigzag value; 0 = all zero).
 inline constexpr uint8_t kMaxStreamWidth = 4;

@@ -34,6 +34,7 @@ mpca_test(coding_tools_test coding_tools_test.cpp chunk_edit.cpp test_support.cp
 mpca_test(rans_test rans_test.cpp)
 mpca_test(map_reference_test map_reference_test.cpp chunk_edit.cpp test_support.cpp)
 mpca_test(table_reference_test table_reference_test.cpp chunk_edit.cpp test_support.cpp)
+mpca_test(twins_test twins_test.cpp chunk_edit.cpp test_support.cpp)
 mpca_test(target_property_test target_property_test.cpp)
 mpca_test(corpus_test corpus_test.cpp test_support.cpp)
 mpca_test(alloc_test alloc_test.cpp test_support.cpp)

@@ -199,9 +199,10 @@ std::vector<ArrayUse> Arrays(const std::vector<uint8_t>& file) {
 TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   // 1.0: predictors 0 and 1; 2.0: 0 to 2; 4.0: 0 to 2, and 3 in MEAN and
   // BASE arrays only; 5.0: as 4.0, and width 8 in any array; 6.0: as 5.0,
-  // and map references in PALN; 7.0: as 6.0, and width-8 modes 3 to 5.
-  // Widths 0, 1, 2 and 4 everywhere. Files of every version the encoder
-  // writes.
+  // and map references in PALN; 7.0: as 6.0, and width-8 modes 3 to 5;
+  // 8.0: as 7.0, and predictor 4 in MEAN and BASE arrays (with PART's
+  // twins array). Widths 0, 1, 2 and 4 everywhere. Files of every version
+  // the encoder writes.
   std::vector<std::vector<uint8_t>> files;
   for (corpus::Family f : {corpus::Family::kWaves, corpus::Family::kFlag, corpus::Family::kBiped}) {
     const Animation a = corpus::GenerateFamily(f, {16, 40, 30.0});
@@ -211,6 +212,7 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
         o.mesh_prediction = mesh;
         o.rans_coding = rans;
         o.table_references = false;
+        o.twins = false;
         files.push_back(EncodeMotion(a, o).bytes);  // parts
         o.method = Method::kPca;
         files.push_back(Encode(a, o).bytes);  // one part
@@ -224,15 +226,16 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
   six.table_references = false;
   files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), six).bytes);  // 6.0
   files.push_back(EncodeMotion(corpus::GenerateFamily(corpus::Family::kCrossing, {16, 60, 30.0}), EncodeOptions()).bytes);  // 7.0
+  files.push_back(Encode(corpus::GenerateFamily(corpus::Family::kSeamedBiped, {12, 40, 30.0}), EncodeOptions()).bytes);  // 8.0
   std::set<uint16_t> majors;
   int mesh_arrays = 0, rans_arrays = 0;
   for (const auto& file : files) {
     const uint16_t major = Major(file);
     majors.insert(major);
-    int uses = 0, coded = 0, referenced = 0, reused = 0;
+    int uses = 0, coded = 0, referenced = 0, reused = 0, welded = 0;
     for (const ArrayUse& u : Arrays(file)) {
       const bool vertex_array = u.chunk == format::kChunkMean || u.chunk == format::kChunkBases;
-      const int allowed = major == 1 ? 1 : major >= 4 && vertex_array ? 3 : 2;
+      const int allowed = major == 1 ? 1 : major >= 8 && vertex_array ? 4 : major >= 4 && vertex_array ? 3 : 2;
       EXPECT_LE(int(u.predictor), allowed) << "version " << major;
       const bool width_ok = u.width == 0 || u.width == 1 || u.width == 2 || u.width == 4 ||
                             (major >= 5 && u.width == format::kWidthRans);
@@ -240,14 +243,17 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
       if (u.width == format::kWidthRans) EXPECT_LE(int(u.rans_mode), major >= 7 ? 5 : 2) << "version " << major;
       reused += u.width == format::kWidthRans && u.rans_mode >= 3 ? 1 : 0;
       uses += u.predictor == format::kPredictMesh ? 1 : 0;
+      welded += u.predictor == format::kPredictWelded ? 1 : 0;
       coded += u.width == format::kWidthRans ? 1 : 0;
       referenced += u.reference_source != 0 ? 1 : 0;
     }
-    // A 7.0 file is written only where some array reuses tables; a 6.0
+    // An 8.0 file is written only where some array takes predictor 4; a
+    // 7.0 file only where some array reuses tables; a 6.0
     // file only where some part's maps take a reference; a 5.0 file only
     // where some array takes width 8 (and none a reference); a 4.0 file
     // only where some array takes mesh prediction and none width 8.
-    EXPECT_LE(major, 7);
+    EXPECT_LE(major, 8);
+    if (major == 8) EXPECT_GT(welded, 0);
     if (major == 7) EXPECT_GT(reused, 0);
     if (major == 6) EXPECT_GT(referenced, 0);
     if (major == 5) EXPECT_GT(coded, 0);
@@ -255,7 +261,7 @@ TEST(Versions, EveryArrayUsesOnlyWhatItsVersionAllows) {
     mesh_arrays += uses;
     rans_arrays += coded;
   }
-  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5, 6, 7}));
+  EXPECT_EQ(majors, (std::set<uint16_t>{1, 2, 4, 5, 6, 7, 8}));
   EXPECT_GT(mesh_arrays, 0);
   EXPECT_GT(rans_arrays, 0);
 }

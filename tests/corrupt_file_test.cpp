@@ -321,7 +321,8 @@ TEST(CorruptFile, TriangleIndicesOutOfRange) {
 INSTANTIATE_TEST_SUITE_P(Released, EachFile,
                          ::testing::Values("creature-v1.0.mpca", "creature-medium-v2.0.mpca", "flag-v4.0.mpca",
                                            "waves-parts-v4.0.mpca", "quadruped-r12f40-v5.0.mpca", "biped-r16f60-maps-v5.0.mpca",
-                                           "crossing-r16f60-maps-v6.0.mpca", "crossing-r24f60-tables-v7.0.mpca"),
+                                           "crossing-r16f60-maps-v6.0.mpca", "crossing-r24f60-tables-v7.0.mpca",
+                                           "seamed-biped-r12f40-v8.0.mpca"),
                          [](const auto& info) {
                            const std::string name = info.param;
                            const std::string v = name.substr(name.rfind("-v") + 2, 1);

@@ -333,7 +333,13 @@ TEST(Conformance, ReleasedFilesKeepDecoding) {
     const std::string name = entry.path().filename().string();
     const bool medium = name.find("medium") != std::string::npos;
     corpus::FamilyOptions options;
-    const size_t dash = name.find('-');
+    // The family is the longest family name the file name starts with,
+    // followed by a dash (names such as seamed-biped hold one too).
+    size_t dash = name.find('-');
+    for (corpus::Family f : corpus::AllFamilies()) {
+      const std::string family = corpus::FamilyName(f) + "-";
+      if (name.rfind(family, 0) == 0 && family.size() - 1 > dash) dash = family.size() - 1;
+    }
     unsigned resolution = 0, frames = 0;
     if (std::sscanf(name.c_str() + dash, "-r%uf%u-", &resolution, &frames) == 2) {
       options.resolution = resolution;

@@ -80,6 +80,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-table-references", no_table_references,
                "code every rANS array with its own frequency tables, not an earlier array's (default: an earlier "
                "array's of the same chunk where that is smaller, a version 7.0 file)");
+  bool no_twins = false;
+  app.add_flag("--no-twins", no_twins,
+               "predict split copies of a vertex (UV seams) like any other vertex, not from their twin (default: "
+               "from their twin, the rest over the welded mesh, where that is smaller, a version 8.0 file)");
   app.add_option("--zstd-level", level, "zstd level for the coefficient streams (default 16)")->check(CLI::Range(1, 22));
   app.add_flag("--json", json, "print the summary as one JSON object");
   app.add_flag("-q,--quiet", quiet, "print nothing on success");
@@ -136,6 +140,7 @@ int main(int argc, char** argv) {
     options.rans_coding = !no_rans;
     options.map_references = !no_map_references;
     options.table_references = !no_table_references;
+    options.twins = !no_twins;
     // Thresholds given by hand are used as given; otherwise the encoder
     // tries several decompositions and keeps the cheapest.
     for (const char* flag : {"--grow-threshold", "--grow-quantile", "--merge-threshold", "--min-part", "--complexity-threshold",

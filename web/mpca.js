@@ -588,7 +588,9 @@ function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = nul
     }
   };
   const predictor = r.u8();
-  if (predictor > 3 || (predictor === 3 && !mesh)) fail(Status.MALFORMED, `predictor ${predictor}`);
+  if (predictor > 4 || (predictor >= 3 && !mesh) || (predictor === 4 && !mesh.welded)) {
+    fail(Status.MALFORMED, `predictor ${predictor}`);
+  }
   const width = r.u8();
   if (width !== 0 && width !== 1 && width !== 2 && width !== 4 && !(width === 8 && rans)) {
     fail(Status.MALFORMED, `residual width ${width}`);
@@ -664,15 +666,21 @@ function readQuantized(r, R, L, budget, mesh, rans, reference = null, keep = nul
         values[b + j] = (values[b + j] + Math.imul(2, values[b + j - 1]) - values[b + j - 2]) | 0;
       }
     }
-  } else if (predictor === 3) {
-    const { offsets, entries } = mesh.lists;
+  } else if (predictor === 3 || predictor === 4) {
+    // Predictor 4 on a part with twins: a copy takes its representative's
+    // value, the rest average their welded lists; without twins it is 3.
+    const welded = predictor === 4 && mesh.weldedLists;
+    const { offsets, entries } = welded ? mesh.weldedLists : mesh.lists;
+    const rep = welded ? mesh.weldedLists.rep : null;
     for (let run = 0; run < R; run++) {
       const b = run * L;
       for (let j = 0; j < L; j++) {
         const o0 = offsets[j], o1 = offsets[j + 1];
         const c = o1 - o0;
         let pred;
-        if (c === 0) {
+        if (rep && rep[j] !== j) {
+          pred = values[b + rep[j]];
+        } else if (c === 0) {
           pred = j === 0 ? 0 : values[b + j - 1];
         } else if (c === 1) {
           pred = values[b + entries[o0]];
@@ -909,6 +917,60 @@ function buildPartLists(nb, N, ids, n, budget) {
   return { offsets: lo, entries: le, pairs, bytes: 4 * (n + 1) + 4 * pairs };
 }
 
+// Version 8, a part with twins (section 3, predictor 4): each
+// representative's earlier welded neighbours, the distinct representatives
+// r < s of the elements next to any member of s's group.
+function buildWeldedLists(nb, N, ids, n, rep, budget) {
+  if (!nb.elem) {
+    budget.charge(4 * N);
+    nb.elem = new Int32Array(N).fill(-1);
+  }
+  const elem = nb.elem;
+  const { offsets, entries } = nb;
+  let visits = 0;
+  for (let j = 0; j < n; j++) { const v = ids[j]; visits += offsets[v + 1] - offsets[v]; }
+  budget.addWork(visits);
+  for (let j = 0; j < n; j++) elem[ids[j]] = j;
+  // Members of each group, the representative first, then ascending.
+  budget.charge(4 * (n + 1) + 8 * n);
+  const mo = new Uint32Array(n + 1);
+  for (let j = 0; j < n; j++) mo[rep[j] + 1]++;
+  for (let s = 0; s < n; s++) mo[s + 1] += mo[s];
+  const members = new Uint32Array(n);
+  const cursor = mo.slice(0, n);
+  for (let j = 0; j < n; j++) members[cursor[rep[j]]++] = j;
+  const stamp = new Int32Array(n).fill(-1);
+  const visit = (fill, lo, le) => {
+    let w = 0;
+    stamp.fill(-1);
+    for (let s = 0; s < n; s++) {
+      if (fill) lo[s] = w;
+      for (let m = mo[s]; m < mo[s + 1]; m++) {
+        const v = ids[members[m]];
+        for (let o = offsets[v]; o < offsets[v + 1]; o++) {
+          const e = elem[entries[o]];
+          if (e < 0) continue;
+          const r = rep[e];
+          if (r >= s || stamp[r] === s) continue;
+          stamp[r] = s;
+          if (fill) le[w] = r;
+          w++;
+        }
+      }
+    }
+    if (fill) lo[n] = w;
+    return w;
+  };
+  const pairs = visit(false, null, null);
+  budget.charge(4 * (n + 1) + 4 * pairs);
+  const lo = new Uint32Array(n + 1);
+  const le = new Uint32Array(pairs);
+  visit(true, lo, le);
+  budget.release(4 * (n + 1) + 8 * n);
+  for (let j = 0; j < n; j++) elem[ids[j]] = -1;
+  return { offsets: lo, entries: le, rep, pairs, bytes: 4 * (n + 1) + 4 * pairs };
+}
+
 // ---------------------------------------------------------------------------
 // Maps
 
@@ -944,7 +1006,7 @@ function similarityMap(q, out, at) {
 // ctx: { bytes, view, budget, limits, draco, inner: null | {N, T, fps, M} , tris }
 function decodeModelStream(ctx, start, end, inner) {
   const { bytes, view, budget, limits } = ctx;
-  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 7);
+  const { major, minor } = readFileHeader(bytes, view, start, end, (m) => m >= 1 && m <= 8);
   if (inner && major === 3) fail(Status.MALFORMED, 'a version 3 stream inside a window');
   const chunks = walkChunks(bytes, start + 12, end, KNOWN_TYPES, null, null);
   const byType = new Map();
@@ -958,6 +1020,7 @@ function decodeModelStream(ctx, start, end, inner) {
   const history = () => (major >= 7 ? new TableHistory(budget) : null); // width 8 modes 3 to 5
   ctx.rans = rans;
   ctx.history = history;
+  ctx.major = major;
   const required = inner ? ['HEAD', 'MEAN', 'BASE', 'COEF'] : ['HEAD', 'TOPO', 'MEAN', 'BASE', 'COEF'];
   if (parts2) required.push('PART');
   for (const t of required) if (!byType.has(t)) fail(Status.MISSING_CHUNK, `no ${t} chunk`);
@@ -1012,13 +1075,19 @@ function decodeModelStream(ctx, start, end, inner) {
     if (nb) {
       const lists = buildPartLists(nb, N, p.ids, p.n, budget);
       budget.addWork(3 * (p.k + 1) * lists.pairs);
-      mesh = { lists };
+      mesh = { lists, welded: major >= 8, weldedLists: null };
+      if (p.rep) {
+        mesh.weldedLists = buildWeldedLists(nb, N, p.ids, p.n, p.rep, budget);
+        budget.addWork(3 * (p.k + 1) * mesh.weldedLists.pairs);
+      }
     }
     const mean = readQuantized(rMean, 3, p.n, budget, mesh, rans, null, null, meanTables);
     p.mean = planarToInterleaved(mean, 1, p.n, budget)[0];
     const base = readQuantized(rBase, 3 * p.k, p.n, budget, mesh, rans, null, null, baseTables);
     p.bases = planarToInterleaved(base, p.k, p.n, budget);
     if (mesh) budget.release(mesh.lists.bytes);
+    if (mesh && mesh.weldedLists) budget.release(mesh.weldedLists.bytes + 4 * p.n);
+    p.rep = null;
     const coef = readQuantized(rCoef, p.k, M, budget, null, rans, null, null, coefTables);
     p.coefficients = planarToFrameMajor(coef, p.k, M, budget);
   }
@@ -1144,6 +1213,8 @@ function readPartTable(ctx, c, N, M, K) {
   const partTables = ctx.history();
   const ids = readQuantized(r, 1, total, budget, null, ctx.rans, null, null, partTables);
   const weights = readQuantized(r, 1, total, budget, null, ctx.rans, null, null, partTables);
+  // Version 8: each membership's twin offset (section 4.8).
+  const twins = ctx.major >= 8 ? readQuantized(r, 1, total, budget, null, ctx.rans, null, null, partTables) : null;
   if (partTables) partTables.release();
   r.expectEnd('PART');
   // ids: integers in [0, N), distinct within a part
@@ -1161,6 +1232,23 @@ function readPartTable(ctx, c, N, M, K) {
       if (mark[v] === i) fail(Status.MALFORMED, `part ${i} repeats vertex ${v}`);
       mark[v] = i;
       p.ids[j] = v;
+    }
+    p.rep = null;
+    if (twins) {
+      let any = false;
+      for (let j = 0; j < p.n; j++) {
+        const t = twins[off + j];
+        if (!(t >= 0 && t <= j && Math.floor(t) === t)) fail(Status.MALFORMED, `part ${i} twin offset ${t}`);
+        if (t !== 0) any = true;
+      }
+      if (any) {
+        budget.charge(4 * p.n); // released once MEAN and BASE are decoded
+        p.rep = new Uint32Array(p.n);
+        for (let j = 0; j < p.n; j++) {
+          const t = twins[off + j];
+          p.rep[j] = t ? p.rep[j - t] : j;
+        }
+      }
     }
     off += p.n;
   }
@@ -1746,7 +1834,7 @@ export async function createDecoder(bytes, options = {}) {
 function openSync(bytes, limits, draco) {
   const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   const ctx = { bytes, view, limits, budget: new Budget(limits), draco, tris: null, neighbours: null };
-  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 7);
+  const { major, minor } = readFileHeader(bytes, view, 0, bytes.length, (m) => m >= 1 && m <= 8);
   let head, tris, metadata, windowsInternal, aligned, K, partCount, method;
   if (major === 3) {
     const f = decodeWindowedFile(ctx);

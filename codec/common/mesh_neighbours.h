@@ -92,6 +92,60 @@ inline void BuildEarlierNeighbours(const uint32_t* offsets, const uint32_t* indi
   list_offsets[count] = written;
 }
 
+// Predictor 4 (welded mesh, version 8). PART's twins array gives each
+// element j an offset t_j: 0, or element j is a copy of element j - t_j
+// (a split vertex at a UV seam, whose values equal its twin's). An
+// element's representative is itself when t_j = 0, else its twin's
+// representative; `twin` must satisfy t_j <= j (t_0 = 0).
+inline void Representatives(const uint32_t* twin, uint32_t count, uint32_t* rep) {
+  for (uint32_t j = 0; j < count; ++j) rep[j] = twin[j] ? rep[j - twin[j]] : j;
+}
+
+// The elements of each representative s, itself first and then its copies
+// ascending: members[member_offsets[s] .. member_offsets[s + 1]), empty for
+// a copy. member_offsets holds count + 1 entries, members count.
+inline void GroupMembers(const uint32_t* rep, uint32_t count, uint32_t* member_offsets, uint32_t* members) {
+  for (uint32_t s = 0; s <= count; ++s) member_offsets[s] = 0;
+  for (uint32_t j = 0; j < count; ++j) ++member_offsets[rep[j] + 1];
+  for (uint32_t s = 0; s < count; ++s) member_offsets[s + 1] += member_offsets[s];
+  // Filled with each group's start as its cursor, which leaves
+  // member_offsets[s] at group s + 1's start: shifted back after.
+  for (uint32_t j = 0; j < count; ++j) members[member_offsets[rep[j]]++] = j;
+  for (uint32_t s = count; s > 0; --s) member_offsets[s] = member_offsets[s - 1];
+  member_offsets[0] = 0;
+}
+
+// Each representative's *earlier welded neighbours*: the distinct
+// representatives r < s of the elements whose vertices are edge
+// neighbours of any member of s's group (copies have none). This is
+// predictor 3's rule on the mesh with every group welded into one vertex.
+// Lists and sizing as BuildEarlierNeighbours; `stamp` is count entries of
+// scratch. The visits are the degrees of the part's vertices, as there.
+inline void BuildWeldedNeighbours(const uint32_t* offsets, const uint32_t* indices, const uint32_t* vertices,
+                                  const uint32_t* local, const uint32_t* rep, const uint32_t* member_offsets,
+                                  const uint32_t* members, uint32_t count, uint32_t* stamp,
+                                  uint32_t* list_offsets, uint32_t* list_indices) {
+  for (uint32_t j = 0; j < count; ++j) stamp[j] = kNotInList;
+  uint32_t written = 0;
+  for (uint32_t s = 0; s < count; ++s) {
+    list_offsets[s] = written;
+    for (uint32_t m = member_offsets[s]; m < member_offsets[s + 1]; ++m) {
+      const uint32_t i = members[m];
+      const uint32_t v = vertices ? vertices[i] : i;
+      for (uint32_t at = offsets[v]; at < offsets[v + 1]; ++at) {
+        const uint32_t element = local ? local[indices[at]] : indices[at];
+        if (element == kNotInList) continue;  // outside the part
+        const uint32_t r = rep[element];
+        if (r >= s || stamp[r] == s) continue;  // not earlier, or counted already
+        stamp[r] = s;
+        if (list_indices) list_indices[written] = r;
+        ++written;
+      }
+    }
+  }
+  list_offsets[count] = written;
+}
+
 // The prediction of an element from the values of its c earlier
 // neighbours (`neighbours`, element indices into `values`, the run's
 // integers): with S their sum, floor((S + floor(c / 2)) / c), the mean

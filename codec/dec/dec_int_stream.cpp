@@ -47,7 +47,9 @@ mpca_status ReadLayout(format::ByteReader& in, uint32_t runs, uint32_t run_lengt
   l->width = in.U8();
   l->packed_size = in.U32();
   if (!in.ok()) return MPCA_ERROR_TRUNCATED;
-  const uint8_t max_predictor = rules.mesh ? format::kPredictMesh : format::kPredictLinear;
+  const uint8_t max_predictor = !rules.mesh    ? format::kPredictLinear
+                                : rules.welded ? format::kPredictWelded
+                                               : format::kPredictMesh;
   const bool width_ok = (l->width <= format::kMaxStreamWidth && l->width != 3) ||
                         (rules.rans && l->width == format::kWidthRans);
   if (l->predictor > max_predictor || !width_ok) return MPCA_ERROR_MALFORMED;
@@ -77,19 +79,26 @@ template <class Code>
 mpca_status Reconstruct(uint32_t runs, uint32_t run_length, uint8_t predictor, const MeshLists* mesh,
                         const float* step, const RunReference* reference, const IntegerOutput* integers,
                         Memory& memory, float* out, Code code) {
-  if (predictor == format::kPredictMesh) {
+  if (predictor == format::kPredictMesh || predictor == format::kPredictWelded) {
     // A run's decoded integers, which later elements' predictions average.
     Scratch run_values{memory};
     int32_t* values = memory.Array<int32_t>(run_length);
     run_values.p = values;
     if (!values) return memory.status();
+    // Predictor 4 on a part with twins: copies take their representative's
+    // value, the rest average their welded lists. Without twins it is 3.
+    const bool welded = predictor == format::kPredictWelded && mesh->representative;
+    const uint32_t* rep = welded ? mesh->representative : nullptr;
+    const uint32_t* offsets = welded ? mesh->welded_offsets : mesh->offsets;
+    const uint32_t* indices = welded ? mesh->welded_indices : mesh->indices;
     for (uint32_t r = 0; r < runs; ++r) {
       uint32_t previous = 0;
       for (uint32_t i = 0; i < run_length; ++i) {
         const uint64_t index = uint64_t(r) * run_length + i;
-        const uint32_t first = mesh->offsets[i];
-        const uint32_t value = uint32_t(Unzigzag(code(index))) +
-                               MeshPrediction(values, mesh->indices + first, mesh->offsets[i + 1] - first, previous);
+        const uint32_t first = offsets[i];
+        const uint32_t prediction = rep && rep[i] != i ? uint32_t(values[rep[i]])
+                                                       : MeshPrediction(values, indices + first, offsets[i + 1] - first, previous);
+        const uint32_t value = uint32_t(Unzigzag(code(index))) + prediction;
         values[i] = int32_t(value);
         previous = value;
         out[index] = float(int32_t(value)) * step[r];
@@ -129,7 +138,9 @@ mpca_status DecodeQuantizedArray(format::ByteReader& in, uint32_t runs, uint32_t
                                  RansHistory* history) {
   if ((reference || integers) && mesh) return MPCA_ERROR_MALFORMED;  // only PALN arrays reference (a caller's error)
   Layout l;
-  if (mpca_status s = ReadLayout(in, runs, run_length, {mesh != nullptr, rans}, &l); s != MPCA_OK) return s;
+  if (mpca_status s = ReadLayout(in, runs, run_length, {mesh != nullptr, rans, mesh && mesh->welded}, &l);
+      s != MPCA_OK)
+    return s;
   const uint64_t count = uint64_t(runs) * run_length;
   Scratch steps{memory};
   float* step = memory.Array<float>(runs);

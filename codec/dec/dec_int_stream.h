@@ -16,6 +16,13 @@ namespace mpca::dec {
 struct MeshLists {
   const uint32_t* offsets = nullptr;
   const uint32_t* indices = nullptr;
+  // Version 8: predictor 4 is allowed. Its representatives and welded
+  // lists (codec/common/mesh_neighbours.h) when the part has twins; null
+  // when it has none, where predictor 4 is predictor 3.
+  bool welded = false;
+  const uint32_t* representative = nullptr;
+  const uint32_t* welded_offsets = nullptr;
+  const uint32_t* welded_indices = nullptr;
 };
 
 // What an array may use besides version 1 and 2's predictors and widths:
@@ -24,6 +31,7 @@ struct MeshLists {
 struct ArrayRules {
   bool mesh = false;
   bool rans = false;
+  bool welded = false;  // predictor 4 too (a version 8 MEAN or BASE array)
 };
 
 // A version 6 PALN array's runs predicted from an earlier part's maps

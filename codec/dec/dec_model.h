@@ -45,6 +45,9 @@ struct Part {
   float* coefficients = nullptr;
   float* alignment = nullptr;        // the part's own maps, or nullptr
   uint8_t flags = 0;                 // PART entry flags (own maps, similarity)
+  // Version 8: each element's representative (PART's twins), until MEAN
+  // and BASE are decoded; nullptr when the part has no twins.
+  uint32_t* representative = nullptr;
   uint64_t stream_bytes = 0;         // bytes of this part's tables in the file
 };
 

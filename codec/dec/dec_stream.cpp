@@ -62,6 +62,24 @@ void PlanarToInterleaved(const float* planar, uint32_t n, float* xyz) {
 
 // Version 2 part table: counts, then every part's vertex ids and blend
 // weights as two quantized arrays over all memberships.
+// A part's twins (spec 4.8): each an integer t in [0, j] at element j;
+// the representatives are kept only when some t is not 0.
+mpca_status PartTwins(const float* twins, Memory& memory, Part* part) {
+  const uint32_t n = part->vertex_count;
+  bool any = false;
+  for (uint32_t j = 0; j < n; ++j) {
+    const float t = twins[j];
+    if (!(t >= 0 && double(t) <= double(j)) || t != std::floor(t)) return MPCA_ERROR_MALFORMED;
+    any |= t != 0;
+  }
+  if (!any) return MPCA_OK;
+  uint32_t* rep = part->representative = memory.Array<uint32_t>(n);
+  if (!rep) return memory.status();
+  for (uint32_t j = 0; j < n; ++j) rep[j] = uint32_t(twins[j]);
+  Representatives(rep, n, rep);  // in place: element j reads only its own offset and earlier results
+  return MPCA_OK;
+}
+
 mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   format::ByteReader in(chunk.payload, chunk.length);
   const uint32_t count = in.U32();
@@ -115,6 +133,16 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   if (s == MPCA_OK)
     s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, weights, nullptr, rules.rans, nullptr, nullptr,
                              tables);
+  // Version 8: the twins array (spec 4.8), checked and kept as each part's
+  // representatives further down.
+  float* twins = nullptr;
+  if (s == MPCA_OK && m->version_major >= 8) {
+    s = CheckQuantizedArray(in, 1, uint32_t(memberships), rules);
+    if (s == MPCA_OK && !(twins = memory.Array<float>(memberships))) s = memory.status();
+    if (s == MPCA_OK)
+      s = DecodeQuantizedArray(in, 1, uint32_t(memberships), memory, twins, nullptr, rules.rans, nullptr, nullptr,
+                               tables);
+  }
   part_tables.Release();
   if (s == MPCA_OK && in.remaining() != 0) s = MPCA_ERROR_MALFORMED;
   // Ids below N and distinct within a part (in any order: encoders order
@@ -138,6 +166,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
       part.weights[i] = w;
       total[part.vertices[i]] += w;
     }
+    if (s == MPCA_OK && twins) s = PartTwins(twins + (at - part.vertex_count), memory, &part);
   }
   for (uint32_t v = 0; s == MPCA_OK && v < m->vertex_count; ++v)
     if (!(total[v] > 0)) s = MPCA_ERROR_MALFORMED;
@@ -164,6 +193,7 @@ mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   }
   memory.Free(ids);
   memory.Free(weights);
+  memory.Free(twins);
   memory.Free(total);
   memory.Free(seen);
   return s;
@@ -214,8 +244,9 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
                              const MeshLists* mesh, bool rans, const ChunkTables& tables) {
   const uint32_t n = part->vertex_count, k = part->component_count;
   const size_t before = mean_in.position() + bases_in.position() + coef_in.position();
-  mpca_status s = CheckQuantizedArray(mean_in, 3, n, {mesh != nullptr, rans});
-  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n, {mesh != nullptr, rans});
+  const ArrayRules rules{mesh != nullptr, rans, mesh && mesh->welded};
+  mpca_status s = CheckQuantizedArray(mean_in, 3, n, rules);
+  if (s == MPCA_OK) s = CheckQuantizedArray(bases_in, 3 * k, n, rules);
   if (s == MPCA_OK) s = CheckQuantizedArray(coef_in, k, frames, {false, rans});
   if (s != MPCA_OK) return s;
   if (!(part->mean = memory.Array<float>(uint64_t(n) * 3))) return memory.status();
@@ -253,10 +284,43 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
 // and freed after. The work (the visits to build the lists, then one visit
 // of the lists per run of MEAN and BASE) is added to *work and refused
 // before it is spent when the file's total would pass the bound.
+// Version 8, a part with twins: its welded lists (predictor 4) into
+// *lists, the visits added to *work as for the plain lists; the arrays
+// into `scratch` (freed by the caller).
+mpca_status BuildWeldedLists(const Adjacency& adjacency, const uint32_t* local, const Part& part, uint64_t max_work,
+                             Memory& memory, Freed* scratch, MeshLists* lists, uint64_t* work) {
+  const uint32_t n = part.vertex_count;
+  *work += PartListWork(adjacency.offsets, part.vertices, n);
+  if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
+  uint32_t* member_offsets = memory.Array<uint32_t>(uint64_t(n) + 1);
+  scratch[0].p = member_offsets;
+  uint32_t* members = member_offsets ? memory.Array<uint32_t>(n) : nullptr;
+  scratch[1].p = members;
+  uint32_t* stamp = members ? memory.Array<uint32_t>(n) : nullptr;
+  scratch[2].p = stamp;
+  uint32_t* offsets = stamp ? memory.Array<uint32_t>(uint64_t(n) + 1) : nullptr;
+  scratch[3].p = offsets;
+  if (!offsets) return memory.status();
+  GroupMembers(part.representative, n, member_offsets, members);
+  BuildWeldedNeighbours(adjacency.offsets, adjacency.indices, part.vertices, local, part.representative, member_offsets,
+                        members, n, stamp, offsets, nullptr);
+  *work += (3 + 3 * uint64_t(part.component_count)) * offsets[n];
+  if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
+  uint32_t* indices = memory.Array<uint32_t>(offsets[n] > 0 ? offsets[n] : 1);
+  scratch[4].p = indices;
+  if (!indices) return memory.status();
+  BuildWeldedNeighbours(adjacency.offsets, adjacency.indices, part.vertices, local, part.representative, member_offsets,
+                        members, n, stamp, offsets, indices);
+  lists->representative = part.representative;
+  lists->welded_offsets = offsets;
+  lists->welded_indices = indices;
+  return MPCA_OK;
+}
+
 mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteReader& bases_in,
                                     format::ByteReader& coef_in, uint32_t frames, const Adjacency& adjacency,
-                                    uint64_t max_work, bool rans, const ChunkTables& tables, Memory& memory,
-                                    Part* part, uint64_t* work) {
+                                    uint64_t max_work, bool rans, bool welded, const ChunkTables& tables,
+                                    Memory& memory, Part* part, uint64_t* work) {
   const uint32_t n = part->vertex_count;
   *work += PartListWork(adjacency.offsets, part->vertices, n);
   if (*work > max_work) return MPCA_ERROR_LIMIT_EXCEEDED;
@@ -278,11 +342,19 @@ mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteRea
     indices_scratch.p = indices;
     if (!indices) s = memory.status();
   }
+  MeshLists lists;
+  Freed welded_scratch[5] = {{memory}, {memory}, {memory}, {memory}, {memory}};
   if (s == MPCA_OK) {
     BuildEarlierNeighbours(adjacency.offsets, adjacency.indices, part->vertices, local, n, offsets, indices);
-    const MeshLists lists{offsets, indices};
-    s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists, rans, tables);
+    lists.offsets = offsets;
+    lists.indices = indices;
+    lists.welded = welded;
+    if (part->representative)
+      s = BuildWeldedLists(adjacency, local, *part, max_work, memory, welded_scratch, &lists, work);
   }
+  if (s == MPCA_OK) s = DecodePartTables(mean_in, bases_in, coef_in, frames, memory, part, &lists, rans, tables);
+  memory.Free(part->representative);  // needed only for MEAN and BASE
+  part->representative = nullptr;
   if (part->vertices)
     for (uint32_t j = 0; j < n; ++j) adjacency.local[part->vertices[j]] = kNotInList;
   return s;
@@ -416,6 +488,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   const bool rans = version.major >= 5;  // width 8 in any array
   const bool map_references = version.major >= 6;  // PALN runs from earlier parts' maps
   const bool table_references = version.major >= 7;  // width 8 with an earlier array's tables
+  const bool welded = version.major >= 8;  // predictor 4 and PART's twins
   const Model* outer = options.outer;
   if (outer && version.major != 1 && version.major != 2) return MPCA_ERROR_MALFORMED;  // spec 4.10
   // A window's stream uses the outer file's connectivity and metadata.
@@ -495,8 +568,8 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
     }
     Part& part = m->parts[p];
     const uint64_t max_work = std::min(options.max_mesh_prediction_work, kMaxMeshPredictionWork);
-    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, rans, tables, memory, &part,
-                                &work);
+    s = DecodeMeshPredictedPart(mean_in, bases_in, coef_in, frames, adjacency, max_work, rans, welded, tables, memory,
+                                &part, &work);
     if (s != MPCA_OK) break;
   }
   memory.Free(adjacency.offsets);
@@ -561,7 +634,8 @@ void FreeModel(Memory& memory, Model* m) {
     for (void* array : {static_cast<void*>(part.vertices), static_cast<void*>(part.weights),
                         static_cast<void*>(part.write),
                         static_cast<void*>(part.mean), static_cast<void*>(part.bases),
-                        static_cast<void*>(part.coefficients), static_cast<void*>(part.alignment)})
+                        static_cast<void*>(part.coefficients), static_cast<void*>(part.alignment),
+                        static_cast<void*>(part.representative)})
       memory.Free(array);
   }
   memory.Free(m->parts);

@@ -47,14 +47,18 @@ void TimeResiduals(const QuantizedArray& a, uint8_t predictor, std::vector<int32
 std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const MeshElements* mesh = nullptr) {
   if (predictor == format::kPredictNone) return a.values;
   std::vector<int32_t> r(a.values.size());
-  if (predictor == format::kPredictMesh) {
+  if (predictor == format::kPredictMesh || predictor == format::kPredictWelded) {
+    const bool welded = predictor == format::kPredictWelded;
+    const uint32_t* offsets = welded ? mesh->welded_offsets.data() : mesh->offsets.data();
+    const uint32_t* indices = welded ? mesh->welded_indices.data() : mesh->indices.data();
     for (uint32_t run = 0; run < a.runs; ++run) {
       const int32_t* values = a.values.data() + size_t(run) * a.run_length;
       uint32_t previous = 0;
       for (uint32_t j = 0; j < a.run_length; ++j) {
-        const uint32_t first = mesh->offsets[j];
-        const uint32_t prediction =
-            MeshPrediction(values, mesh->indices.data() + first, mesh->offsets[j + 1] - first, previous);
+        const uint32_t first = offsets[j];
+        const uint32_t rep = welded ? mesh->representative[j] : j;
+        const uint32_t prediction = rep != j ? uint32_t(values[rep])
+                                             : MeshPrediction(values, indices + first, offsets[j + 1] - first, previous);
         r[size_t(run) * a.run_length + j] = int32_t(uint32_t(values[j]) - prediction);
         previous = uint32_t(values[j]);
       }
@@ -230,6 +234,59 @@ MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32
   return e;
 }
 
+std::vector<uint32_t> TwinsOf(const QuantizedArray& mean, const QuantizedArray& bases) {
+  const uint32_t n = mean.run_length;
+  if (bases.run_length != n && bases.runs) throw std::logic_error("mean and bases of different parts");
+  // Elements sorted by their values in every run (ties by index), so that
+  // equal ones lie side by side: each then takes the one before it.
+  auto value = [&](uint32_t j, uint32_t r) {
+    return r < mean.runs ? mean.values[size_t(r) * n + j] : bases.values[size_t(r - mean.runs) * n + j];
+  };
+  const uint32_t runs = mean.runs + bases.runs;
+  std::vector<uint32_t> order(n);
+  for (uint32_t j = 0; j < n; ++j) order[j] = j;
+  auto less = [&](uint32_t x, uint32_t y) {
+    for (uint32_t r = 0; r < runs; ++r)
+      if (value(x, r) != value(y, r)) return value(x, r) < value(y, r);
+    return x < y;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<uint32_t> twins(n, 0);
+  for (uint32_t i = 1; i < n; ++i) {
+    const uint32_t x = order[i - 1], y = order[i];
+    bool same = true;
+    for (uint32_t r = 0; same && r < runs; ++r) same = value(x, r) == value(y, r);
+    if (same) twins[y] = y - x;
+  }
+  return twins;
+}
+
+uint64_t AddTwins(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count,
+                  const std::vector<uint32_t>& twins, MeshElements* e) {
+  const uint32_t count = uint32_t(twins.size());
+  if (std::all_of(twins.begin(), twins.end(), [](uint32_t t) { return t == 0; })) return 0;
+  std::vector<uint32_t> local;
+  if (vertices) {
+    local.assign(vertex_count, kNotInList);
+    for (uint32_t j = 0; j < count; ++j) local[(*vertices)[j]] = j;
+  }
+  const uint32_t* ids = vertices ? vertices->data() : nullptr;
+  const uint32_t* map = vertices ? local.data() : nullptr;
+  e->representative.resize(count);
+  Representatives(twins.data(), count, e->representative.data());
+  std::vector<uint32_t> member_offsets(size_t(count) + 1), members(count), stamp(count);
+  GroupMembers(e->representative.data(), count, member_offsets.data(), members.data());
+  e->welded_offsets.resize(size_t(count) + 1);
+  auto build = [&](uint32_t* list) {
+    BuildWeldedNeighbours(adjacency.offsets.data(), adjacency.indices.data(), ids, map, e->representative.data(),
+                          member_offsets.data(), members.data(), count, stamp.data(), e->welded_offsets.data(), list);
+  };
+  build(nullptr);  // sizes the lists
+  e->welded_indices.resize(e->welded_offsets[count]);
+  build(e->welded_indices.data());
+  return PartListWork(adjacency.offsets.data(), ids, count);
+}
+
 // Arrays of at most this many values have every predictor compressed in
 // the trial, not only the two of least entropy (see the trial below).
 constexpr size_t kTryEveryPredictorUpTo = 65536;
@@ -253,9 +310,11 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   // the trials and the final compression; at a fast level the trial's
   // bytes are the final ones.
   std::vector<std::pair<double, uint8_t>> ranked;
-  std::vector<int32_t> residuals[format::kPredictMesh + 1];
-  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear, format::kPredictMesh})
-    if (predictor <= max_predictor && (predictor != format::kPredictMesh || mesh)) {
+  std::vector<int32_t> residuals[format::kPredictWelded + 1];
+  for (uint8_t predictor : {format::kPredictNone, format::kPredictDelta, format::kPredictLinear, format::kPredictMesh,
+                            format::kPredictWelded})
+    if (predictor <= max_predictor && (predictor < format::kPredictMesh || mesh) &&
+        (predictor != format::kPredictWelded || !mesh->representative.empty())) {
       residuals[predictor] = Residuals(a, predictor, mesh);
       ranked.push_back({Entropy(residuals[predictor].data(), residuals[predictor].size()), predictor});
     }
@@ -281,7 +340,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
     const uint8_t predictor = ranked[r].second;
     Candidate z{predictor, 0, {}};
     z.packed = Pack(residuals[predictor], &z.width, fast);
-    if (predictor != format::kPredictMesh) older_size = std::min(older_size, z.size());
+    if (predictor < format::kPredictMesh) older_size = std::min(older_size, z.size());
     if (z.size() < zstd_size) zstd_size = z.size(), best_zstd = z;
     if (z.size() < best_size) best_size = z.size(), best = std::move(z);
     // Width 8 on the predictor of least entropy only: the rANS size follows

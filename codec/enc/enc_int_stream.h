@@ -33,10 +33,24 @@ MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t verte
 struct MeshElements {
   std::vector<uint32_t> offsets, indices;
   uint64_t work = 0;
+  // Predictor 4 (version 8), after AddTwins: each element's representative
+  // and the representatives' lists of earlier welded neighbours; empty
+  // when the part has no twins.
+  std::vector<uint32_t> representative, welded_offsets, welded_indices;
 };
 // `vertices`: the part's input vertex ids in array order; null: every
 // vertex in input order.
 MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count);
+
+// The twins of a part's elements (PART's twins array, spec 4.8): t_j = j - j'
+// for the latest earlier element j' whose values in every run of `mean`
+// and `bases` equal element j's (split copies of a vertex), else 0.
+std::vector<uint32_t> TwinsOf(const QuantizedArray& mean, const QuantizedArray& bases);
+
+// Adds predictor 4's lists to `e` for the part's `twins` (none: e is left
+// as it is); `vertices` as ElementsOf. Returns the neighbour visits.
+uint64_t AddTwins(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count,
+                  const std::vector<uint32_t>& twins, MeshElements* e);
 
 // Appends the array; the predictor that compresses smaller is chosen and
 // returned. Predictors above `max_predictor` are not tried (a version 1.0

@@ -136,6 +136,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   // default encode. The attempts are then ranked by their size without.
   contents.map_references = false;
   contents.table_references = false;
+  contents.twins = false;
   contents.triangles = &a.triangles;
   contents.parts.resize(seg.part_count);
   for (uint32_t p = 0; p < seg.part_count; ++p) {
@@ -257,6 +258,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   best_contents.zstd_level = o.zstd_level;
   best_contents.map_references = o.map_references;
   best_contents.table_references = o.table_references;
+  best_contents.twins = o.twins;
   best.bytes = WriteStream(best_contents);
   // The self-check decoded the attempt's file, not this one. Its frames
   // are the same (map and table references and the zstd level change no

@@ -148,6 +148,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   contents.rans = o.rans_coding;
   contents.map_references = o.map_references;
   contents.table_references = o.table_references;
+  contents.twins = o.twins;
   contents.triangles = &a.triangles;
   contents.metadata = enc::EncoderMetadata(o.source_name, o.target_error);
   contents.metadata.push_back({"decomposition", "none (single-pass PCA)"});

@@ -19,8 +19,9 @@ namespace {
 // file uses predictors 0 and 1 only, so that 0.1.0-era decoders read it.
 uint8_t MaxPredictor(const StreamContents& c) { return c.multipart ? format::kPredictLinear : format::kPredictDelta; }
 
+// With `twins` (version 8), the parts' twins array follows the weights.
 std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bool* rans_used,
-                               RansHistory* history) {
+                               RansHistory* history, const std::vector<std::vector<uint32_t>>* twins) {
   format::ByteWriter w;
   w.U32(uint32_t(c.parts.size()));
   QuantizedArray ids, weights;
@@ -40,7 +41,14 @@ std::vector<uint8_t> PartTable(const StreamContents& c, int level, bool rans, bo
     }
   }
   ids.run_length = weights.run_length = uint32_t(ids.values.size());
-  for (const QuantizedArray* a : {&ids, &weights}) {
+  QuantizedArray twin_offsets;
+  twin_offsets.runs = 1;
+  twin_offsets.steps = {1.0f};
+  twin_offsets.run_length = twins ? ids.run_length : 0;
+  if (twins)
+    for (const std::vector<uint32_t>& t : *twins) twin_offsets.values.insert(twin_offsets.values.end(), t.begin(), t.end());
+  for (const QuantizedArray* a : {&ids, &weights, &twin_offsets}) {
+    if (a == &twin_offsets && !twins) break;
     bool took = false;
     WriteQuantizedArray(w, *a, level, format::kPredictLinear, nullptr, nullptr, rans, &took, history);
     *rans_used |= took;
@@ -157,6 +165,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   bool took = false;
   // Every array is written through here: width 8 is tried only in a
   // modern file, and any array taking it makes the file version 5.
+  bool welded_used = false;  // some array takes predictor 4: a version 8 file
   auto write = [&](ByteWriter& out, const QuantizedArray& a, uint8_t predictors, const MeshElements* elements,
                    RansHistory* history) {
     bool coded = false;
@@ -164,10 +173,12 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
     const uint8_t predictor =
         WriteQuantizedArray(out, a, level, predictors, elements, modern ? &by : nullptr, rans, &coded, history);
     rans_used |= coded;
-    took |= coded || predictor == kPredictMesh;
+    welded_used |= predictor == kPredictWelded;
+    took |= coded || predictor >= kPredictMesh;
     saved += by;
   };
   std::vector<MeshElements> elements;
+  std::vector<std::vector<uint32_t>> twins;  // per part, when c.twins (PART's twins array, version 8)
   if (mesh) {
     // Each part's lists of earlier neighbours, and the work a decoder will
     // spend on them; over the bound the file is written without predictor 3.
@@ -182,6 +193,21 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
       mesh = false;
       elements.clear();
     }
+    // Version 8: each part's twins (split copies) and its welded lists,
+    // where the work stays within the bound too (else no part has them).
+    if (mesh && c.twins) {
+      twins.resize(c.parts.size());
+      for (size_t i = 0; i < c.parts.size(); ++i) {
+        const PartStream& p = c.parts[i];
+        twins[i] = TwinsOf(p.mean, p.bases);
+        work += AddTwins(adjacency, all ? nullptr : &p.vertices, c.vertex_count, twins[i], &elements[i]);
+        work += (3 + 3 * uint64_t(p.component_count)) * elements[i].welded_indices.size();
+      }
+      if (work > kMaxMeshPredictionWork) {
+        twins.clear();
+        for (MeshElements& e : elements) e.representative.clear(), e.welded_offsets.clear(), e.welded_indices.clear();
+      }
+    }
   }
   auto not_modern = [&] {
     if (used) *used = false;
@@ -195,7 +221,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   if (modern && !mesh && !rans && !references_possible) return not_modern();
   for (size_t i = 0; i < c.parts.size(); ++i) {
     const PartStream& p = c.parts[i];
-    const uint8_t predictors = modern ? (mesh ? kPredictMesh : kPredictLinear) : max_predictor;
+    const uint8_t predictors = modern ? (mesh ? kPredictWelded : kPredictLinear) : max_predictor;
     const MeshElements* lists = mesh ? &elements[i] : nullptr;
     write(mean, p.mean, predictors, lists, tables(mean_tables));
     write(bases, p.bases, predictors, lists, tables(bases_tables));
@@ -206,12 +232,14 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   if (modern && !rans && !(took && saved > 0) && !references_possible) return not_modern();
   std::vector<uint8_t> part_table;
   if (c.multipart) {
-    part_table = PartTable(c, level, rans, &rans_used, tables(part_tables));
+    part_table = PartTable(c, level, rans, &rans_used, tables(part_tables), welded_used ? &twins : nullptr);
     took |= rans_used;
   }
   for (const PartStream& p : c.parts) write(coefficients, p.coefficients, max_predictor, nullptr, tables(coefficient_tables));
   const bool tables_elsewhere = mean_tables.referenced || bases_tables.referenced || coefficient_tables.referenced ||
                                 part_tables.referenced;
+  // A version 7 or 8 file has PALN in version 6's layout whatever it holds.
+  const bool version6_maps = tables_elsewhere || welded_used;
   // PALN as version 5 has it, and, with map references, as version 6 does:
   // each part's maps coded plain and from its best reference, the smaller
   // kept, behind the reference's bytes. Version 6 is kept when it is the
@@ -226,10 +254,10 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
       any_maps = true;
     }
   // PALN in version 6's layout: with map references, and in every version
-  // 7 file (whose maps may reuse tables too). Each array is coded with the
-  // history of the arrays before it in this layout.
+  // 7 or 8 file (whose maps may reuse tables too). Each array is coded with
+  // the history of the arrays before it in this layout.
   bool references_used = false, tables_used = tables_elsewhere;
-  if (any_maps && modern && (c.map_references || table_references)) {
+  if (any_maps && modern && (c.map_references || table_references || welded_used)) {
     ByteWriter referenced_maps;
     for (size_t i = 0; i < c.parts.size(); ++i) {
       const PartStream& p = c.parts[i];
@@ -256,8 +284,8 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
       references_used |= take;
     }
     const bool smaller = referenced_maps.bytes().size() < part_maps.bytes().size();
-    if (tables_elsewhere || ((references_used || map_tables.referenced) && smaller)) {
-      // Version 6's layout (forced in a version 7 file); the saving adds to
+    if (version6_maps || ((references_used || map_tables.referenced) && smaller)) {
+      // Version 6's layout (forced in a version 7 or 8 file); the saving adds to
       // what the plain arrays saved over the older layout.
       if (smaller) saved += part_maps.bytes().size() - referenced_maps.bytes().size();
       took = true;
@@ -274,7 +302,7 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
   if (used) *used = modern_used;
   if (modern && !modern_used) return {};
 
-  ContainerWriter file(tables_used ? 7 : references_used ? 6 : rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
+  ContainerWriter file(welded_used ? 8 : tables_used ? 7 : references_used ? 6 : rans_used ? 5 : modern ? 4 : c.multipart ? 2 : 1, 0);
   uint32_t components = 0;
   for (const PartStream& p : c.parts) components += p.component_count;
   ByteWriter head;
@@ -304,6 +332,16 @@ std::vector<uint8_t> WriteStream(const StreamContents& c) {
   if ((c.mesh_prediction && c.triangles && !c.triangles->empty()) || c.rans) {
     bool used = false;
     std::vector<uint8_t> modern_file = Write(c, true, &used);
+    // Predictor 4 is chosen array by array, but its twins array in PART
+    // is paid once for the file: a version 8 file is kept only where it
+    // is smaller than the same file without twins.
+    if (used && c.twins && modern_file[8] == 8) {
+      StreamContents without = c;
+      without.twins = false;
+      bool also = false;
+      std::vector<uint8_t> other = Write(without, true, &also);
+      if (also && other.size() <= modern_file.size()) return other;
+    }
     if (used) return modern_file;
   }
   return Write(c, false, nullptr);

@@ -51,6 +51,11 @@ struct StreamContents {
   // Version 7: let width-8 arrays reuse an earlier array's tables in their
   // chunk (spec 3.1, mode 3); the file is 7.0 when some array does.
   bool table_references = false;
+  // Version 8: MEAN and BASE arrays may predict split copies of a vertex
+  // from their twin and the rest over the welded mesh (predictor 4, PART's
+  // twins array); the file is 8.0 when some array takes it. Needs
+  // mesh_prediction.
+  bool twins = false;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);

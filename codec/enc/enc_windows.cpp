@@ -70,6 +70,7 @@ EncodeResult EncodeWindows(uint32_t frames, const FrameSlicer& slice, const Enco
   each.rans_coding = false;
   each.map_references = false;
   each.table_references = false;
+  each.twins = false;
   auto metadata = EncoderMetadata(o.source_name, o.target_error);
   metadata.push_back({"windows", std::to_string(lengths.size()) + " of up to " + std::to_string(lengths[0]) +
                                      " frames"});

@@ -83,6 +83,11 @@ struct EncodeOptions {
   // where that is smaller (a version 7.0 file, spec 3.1 mode 3); needs
   // rans_coding. Windowed files do not use it.
   bool table_references = true;
+  // Split copies of a vertex (UV seams, flat-shaded meshes) predicted from
+  // their twin exactly, the other vertices over the welded mesh (predictor
+  // 4, a version 8.0 file, spec 4.8) where that is smaller; needs
+  // mesh_prediction. Windowed files do not use it.
+  bool twins = true;
   enc::MotionOptions motion;
   // Frames per time window (version 3 files): -1 = by sequence length
   // (whole up to 1024 frames, else windows of up to 1024; bench/results.md), 0 =

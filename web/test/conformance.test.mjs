@@ -187,6 +187,9 @@ const GENERATED = [
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own maps, some predicted from an earlier part')],
   ['crossing-tables', ['--kind', 'crossing', '--resolution', '24', '--frames', '60'], ['--target-error', '0.05'], 7],
   ['crossing-no-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-map-references'], 5],
+  // split copies predicted from their twin, the rest over the welded mesh (predictor 4)
+  ['seamed-biped', ['--kind', 'seamed-biped', '--resolution', '16', '--frames', '40'], [], 8],
+  ['seamed-biped-pca-0.1', ['--kind', 'seamed-biped', '--resolution', '12', '--frames', '40'], ['--target-error', '0.1', '--method', 'pca'], 8],
 ];
 
 test('files the encoder writes now, every version and feature', async (t) => {
@@ -208,7 +211,7 @@ test('files the encoder writes now, every version and feature', async (t) => {
       if (hasShared(d)) shared++;
       checkTimes(t, d, file, tmp);
     }
-    for (const v of [1, 2, 3, 4, 5, 6, 7]) assert.ok(majors.has(v), `no file of version ${v}`);
+    for (const v of [1, 2, 3, 4, 5, 6, 7, 8]) assert.ok(majors.has(v), `no file of version ${v}`);
     assert.ok(own > 0 && shared > 0);
     t.diagnostic(`${GENERATED.length} files; versions ${[...majors].sort().join(', ')}; ${own} with own part maps, ${shared} with shared vertices`);
   } finally {
@@ -223,7 +226,8 @@ test('shared corpus entries, default settings', async (t) => {
   const tmp = tempDir();
   try {
     // chickenCrossing at 0.1 %: table reuse in every chunk of arrays, in each of modes 3 to 5.
-    for (const [entry, major, args] of [['horse-gallop', 7, []], ['Fox', 7, []], ['chickenCrossing', 7, ['--target-error', '0.1']]]) {
+    // Fox: every triangle's corners split apart, so twins in every array (version 8).
+    for (const [entry, major, args] of [['horse-gallop', 7, []], ['Fox', 8, []], ['chickenCrossing', 7, ['--target-error', '0.1']]]) {
       const pc2 = path.join(SHARED_CORPUS, entry, `${entry}.pc2`);
       if (!fs.existsSync(pc2)) { t.diagnostic(`${entry}: absent, skipped`); continue; }
       const file = encodeFile(tmp, entry, pc2, args);
