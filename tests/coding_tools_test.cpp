@@ -142,7 +142,7 @@ TEST(MeshPredictor, DecodesTheResidualsTheSpecDefines) {
   format::ByteReader again(bytes.data(), bytes.size());
   EXPECT_EQ(dec::DecodeQuantizedArray(again, 1, 6, memory, out.data(), nullptr), MPCA_ERROR_MALFORMED);
   EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(bytes.data(), bytes.size()), 1, 6), MPCA_ERROR_MALFORMED);
-  // Predictor 4 does not exist, even where 3 is allowed.
+  // Predictor 4 only where version 8's rules allow it (welded), even where 3 is allowed.
   const std::vector<uint8_t> four = MeshArray(residuals, 4);
   EXPECT_EQ(dec::CheckQuantizedArray(format::ByteReader(four.data(), four.size()), 1, 6, {true, true}), MPCA_ERROR_MALFORMED);
 }
@@ -434,15 +434,7 @@ TEST(SpecRules, MeshPredictorOutsideVersion4MeanAndBaseIsMalformed) {
 TEST(MeshPredictor, PredictionWorkIsBounded) {
   const std::vector<uint8_t> bytes =
       io::ReadFileBytes(std::string(MPCA_SOURCE_DIR) + "/corpus/conformance/waves-parts-v4.0.mpca");
-  auto open = [&](uint64_t limit) {
-    dec::OpenOptions options;
-    options.max_mesh_prediction_work = limit;
-    dec::Memory memory(nullptr, uint64_t(1) << 30);
-    dec::Model model;
-    const mpca_status s = dec::OpenModel(bytes.data(), bytes.size(), options, memory, &model);
-    dec::FreeModel(memory, &model);
-    return s;
-  };
+  auto open = [&](uint64_t limit) { return test::OpenWithWorkLimit(bytes, limit); };
   ASSERT_EQ(open(kMaxMeshPredictionWork), MPCA_OK);
   uint64_t lo = 0, hi = kMaxMeshPredictionWork;  // open(hi) is OK, open(lo) is refused
   ASSERT_EQ(open(lo), MPCA_ERROR_LIMIT_EXCEEDED);

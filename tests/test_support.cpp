@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "codec/dec/dec_memory.h"
+#include "codec/dec/dec_model.h"
 #include "codec/enc/decode_animation.h"
 #include "corpus/generator.h"
 
@@ -70,6 +72,16 @@ size_t VerticesNearerToAnother(const Animation& input, const float* decoded_fram
       }
   }
   return nearer;
+}
+
+mpca_status OpenWithWorkLimit(const std::vector<uint8_t>& file, uint64_t limit) {
+  dec::OpenOptions options;
+  options.max_mesh_prediction_work = limit;
+  dec::Memory memory(nullptr, uint64_t(1) << 30);
+  dec::Model model;
+  const mpca_status s = dec::OpenModel(file.data(), file.size(), options, memory, &model);
+  dec::FreeModel(memory, &model);
+  return s;
 }
 
 void ExpectSameFrames(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {

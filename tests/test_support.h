@@ -55,6 +55,10 @@ inline mpca_status OpenStatus(const std::vector<uint8_t>& file) {
   return s;
 }
 
+// The status of opening `file` with the decoder's predictor 3 and 4 work
+// bound (spec section 6) lowered to `limit` neighbour visits.
+mpca_status OpenWithWorkLimit(const std::vector<uint8_t>& file, uint64_t limit);
+
 // Two files decode to the same frames, bit for bit (a lossless coding
 // tool against the same encode without it).
 void ExpectSameFrames(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b);

@@ -20,6 +20,7 @@
 #include "codec/dec/dec_memory.h"
 #include "codec/dec/dec_model.h"
 #include "codec/enc/encoder.h"
+#include "codec/enc/enc_stream.h"
 #include "codec/enc/enc_topology.h"
 #include "corpus/families.h"
 #include "format/byte_writer.h"
@@ -117,7 +118,9 @@ struct HandFile {
   float twin_step = 1.0f;
   uint16_t major = 8;
   bool twins_array = true;
+  bool byte_after_twins = false;
   uint8_t id_predictor = format::kPredictNone;
+  uint8_t mean_predictor = format::kPredictWelded;
   // The mean, per coordinate, by element; copies equal their twins.
   std::vector<std::vector<int32_t>> mean = {{10, 20, 40, 20, 40, 7}, {-3, 5, 9, 5, 9, 100}, {0, -8, 2, -8, 2, -1}};
   std::vector<uint8_t> Bytes() const {
@@ -141,13 +144,17 @@ struct HandFile {
     part.Bytes(Array(1, kVertices, 1.0f, id_predictor, {ids.begin(), ids.end()}));
     part.Bytes(Array(1, kVertices, 1.0f, format::kPredictNone, std::vector<int32_t>(kVertices, 1)));
     if (twins_array) part.Bytes(Array(1, kVertices, twin_step, format::kPredictNone, {twins.begin(), twins.end()}));
+    if (byte_after_twins) part.U8(0);
     file.AddChunk(format::kChunkParts, true, part.bytes());
     std::vector<int32_t> residuals;
     for (const auto& run : mean) {
-      const std::vector<int32_t> r = Predictor4Residuals(ids, twins, run);
+      // Predictor 3 is predictor 4 without twins.
+      const std::vector<uint32_t> none(kVertices, 0);
+      const std::vector<int32_t> r =
+          Predictor4Residuals(ids, mean_predictor == format::kPredictWelded ? twins : none, run);
       residuals.insert(residuals.end(), r.begin(), r.end());
     }
-    file.AddChunk(format::kChunkMean, true, Array(3, kVertices, 0.5f, format::kPredictWelded, residuals));
+    file.AddChunk(format::kChunkMean, true, Array(3, kVertices, 0.5f, mean_predictor, residuals));
     file.AddChunk(format::kChunkBases, true, Array(0, kVertices, 1.0f, format::kPredictNone, {}));
     file.AddChunk(format::kChunkCoefficients, true, Array(0, kFrames, 1.0f, format::kPredictNone, {}));
     return file.Finish();
@@ -191,11 +198,26 @@ TEST(Twins, DecoderPredictsCopiesFromTheirTwinAndTheRestOverTheWeldedMesh) {
   reversed.mean = {{7, 40, 20, 40, 20, 10}, {100, 9, 5, 9, 5, -3}, {-1, 2, -8, 2, -8, 0}};
   ExpectMean(reversed);
   // A chain: element 4 copies 3, which copies 1 (the representative of
-  // both); 2 has no twin.
+  // both, and what both are predicted from); 2 has no twin. The copies'
+  // values differ from their twins' in some runs (their residuals code it).
   HandFile chain;
   chain.twins = {0, 0, 0, 2, 1, 0};
-  chain.mean = {{10, 20, 40, 20, 20, 7}, {1, 2, 3, 2, 2, 4}, {5, 6, 7, 6, 6, 8}};
+  chain.mean = {{10, 20, 40, 25, 30, 7}, {1, 2, 3, 2, 2, 4}, {5, 6, 7, 6, -6, 8}};
   ExpectMean(chain);
+  // Welding reaches past a representative's own vertex: element j is
+  // vertex {5, 0, 1, 2, 3, 4}[j], so element 2 (vertex 1) has earlier
+  // neighbour 1 (vertex 0) of its own and 0 (vertex 5) through its copy 4
+  // (vertex 3); element 3 (vertex 2) has 1 and 2, and 0 through its copy 5.
+  HandFile welded;
+  welded.ids = {5, 0, 1, 2, 3, 4};
+  welded.twins = {0, 0, 0, 0, 2, 2};
+  welded.mean = {{7, 10, 20, 40, 21, 40}, {100, -3, 5, 9, 5, 8}, {-1, 0, -8, 2, -8, 2}};
+  ExpectMean(welded);
+  // An offset of j: a copy of the part's first element.
+  HandFile first;
+  first.twins = {0, 0, 0, 3, 2, 0};
+  first.mean = {{10, 20, 40, 10, 40, 7}, {1, 2, 3, 1, 3, 4}, {5, 6, 7, 5, 7, 8}};
+  ExpectMean(first);
   // No twins: predictor 4 is predictor 3.
   HandFile none;
   none.twins = {0, 0, 0, 0, 0, 0};
@@ -217,12 +239,16 @@ TEST(Twins, DefectsOfTheNewFieldsAreMalformed) {
   h.twins = {0, 0, 0, 2, 1, 0};
   EXPECT_EQ(open(h), MPCA_ERROR_MALFORMED);
   h = HandFile();
+  h.byte_after_twins = true;  // nothing may follow the twins array
+  EXPECT_EQ(open(h), MPCA_ERROR_MALFORMED);
+  h = HandFile();
   h.twins_array = false;  // version 8 requires it
   EXPECT_EQ(open(h), MPCA_ERROR_TRUNCATED);
   h.major = 7;  // predictor 4 is version 8's
   EXPECT_EQ(open(h), MPCA_ERROR_MALFORMED);
-  h = HandFile();
-  h.major = 7;  // a 7.0 part table ends at the weights
+  h.mean_predictor = format::kPredictMesh;  // and without it, a 7.0 file that opens
+  EXPECT_EQ(open(h), MPCA_OK);
+  h.twins_array = true;  // a 7.0 part table ends at the weights
   EXPECT_EQ(open(h), MPCA_ERROR_MALFORMED);
   h = HandFile();
   h.id_predictor = format::kPredictWelded;  // only MEAN and BASE arrays
@@ -235,18 +261,20 @@ TEST(Twins, DefectsOfTheNewFieldsAreMalformed) {
 // {0}, 2 {0, 1}, 5 {1, 2}, so 3 · 5 = 15. 12 + 18 + 12 + 15 = 57; without
 // twins 12 + 18 = 30.
 TEST(Twins, TheWorkBoundCountsTheWeldedLists) {
-  auto open = [](const std::vector<uint8_t>& bytes, uint64_t limit) {
-    dec::OpenOptions options;
-    options.max_mesh_prediction_work = limit;
-    dec::Memory memory(nullptr, uint64_t(1) << 30);
-    dec::Model model;
-    const mpca_status s = dec::OpenModel(bytes.data(), bytes.size(), options, memory, &model);
-    dec::FreeModel(memory, &model);
-    return s;
-  };
+  auto open = test::OpenWithWorkLimit;
   const std::vector<uint8_t> with = HandFile().Bytes();
   EXPECT_EQ(open(with, 57), MPCA_OK);
   EXPECT_EQ(open(with, 56), MPCA_ERROR_LIMIT_EXCEEDED);
+  // Element j is vertex {5, 0, 1, 2, 3, 4}[j], 3 copies 1 and 4 copies 2
+  // (elements 4 and 5 copy 2 and 3): earlier pairs 0 + 0 + 1 + 2 + 1 + 2 =
+  // 6; welded pairs: element 2 {1, 0}, 3 {1, 2, 0}, so 5 again, where
+  // lists from the representatives' own vertices alone would hold 3.
+  HandFile welded;
+  welded.ids = {5, 0, 1, 2, 3, 4};
+  welded.twins = {0, 0, 0, 0, 2, 2};
+  welded.mean = {{7, 10, 20, 40, 20, 40}, {1, 2, 3, 4, 3, 4}, {0, 0, 0, 0, 0, 0}};
+  EXPECT_EQ(open(welded.Bytes(), 57), MPCA_OK);
+  EXPECT_EQ(open(welded.Bytes(), 56), MPCA_ERROR_LIMIT_EXCEEDED);
   HandFile none;
   none.twins = {0, 0, 0, 0, 0, 0};
   EXPECT_EQ(open(none.Bytes(), 30), MPCA_OK);
@@ -280,8 +308,81 @@ TEST(Twins, SplitCopiesCostLessAndDecodeTheSame) {
   // The default (which also tries parts) keeps the smaller.
   const std::vector<uint8_t> chosen = Encode(a, EncodeOptions()).bytes;
   EXPECT_LE(chosen.size(), with.size());
+  // A file of parts, where each part's copies lie side by side and the
+  // twins array does not pay for itself: the encoder leaves it out.
+  EncodeOptions parts;
+  const std::vector<uint8_t> motion = EncodeMotion(a, parts).bytes;
+  parts.twins = false;
+  const std::vector<uint8_t> motion_without = EncodeMotion(a, parts).bytes;
+  EXPECT_LE(motion[8], 7);
+  EXPECT_EQ(motion.size(), motion_without.size());
   const Animation welded = corpus::GenerateFamily(corpus::Family::kBiped, {12, 40, 30.0});
   EXPECT_LE(Encode(welded, EncodeOptions()).bytes[8], 7);
+}
+
+// A part with its own maps in an 8.0 file: PALN in version 6's layout (a
+// map reference before each array), as in every 7.0 file. A stream written
+// directly: one part of the seamed biped with affine maps near the
+// identity, its mean the first frame and its basis the motion to the last.
+std::vector<uint8_t> SeamedWithMaps(bool twins) {
+  static const Animation a = corpus::GenerateFamily(corpus::Family::kSeamedBiped, {12, 20, 30.0});
+  const uint32_t n = a.vertex_count, frames = a.frame_count;
+  enc::StreamContents c;
+  c.vertex_count = n;
+  c.frame_count = frames;
+  c.triangle_count = uint32_t(a.triangle_count());
+  c.topology = enc::EncodeTopology(a.triangles, n).payload;
+  c.triangles = &a.triangles;
+  c.multipart = true;
+  c.mesh_prediction = true;
+  c.rans = true;
+  c.twins = twins;
+  c.parts.resize(1);
+  enc::PartStream& p = c.parts[0];
+  for (uint32_t v = 0; v < n; ++v) p.vertices.push_back(v);
+  p.weights.assign(n, 255);
+  p.component_count = 1;
+  p.own_alignment = true;
+  auto array = [](uint32_t runs, uint32_t length, float step) {
+    enc::QuantizedArray q;
+    q.runs = runs;
+    q.run_length = length;
+    q.steps.assign(runs, step);
+    q.values.assign(size_t(runs) * length, 0);
+    return q;
+  };
+  p.mean = array(3, n, 1e-3f);
+  p.bases = array(3, n, 1e-3f);
+  for (uint32_t c3 = 0; c3 < 3; ++c3)
+    for (uint32_t v = 0; v < n; ++v) {
+      const float first = a.Frame(0)[3 * v + c3], last = a.Frame(frames - 1)[3 * v + c3];
+      p.mean.values[size_t(c3) * n + v] = int32_t(std::lround(first / 1e-3f));
+      p.bases.values[size_t(c3) * n + v] = int32_t(std::lround((last - first) / 1e-3f));
+    }
+  p.coefficients = array(1, frames, 1e-2f);
+  for (uint32_t f = 0; f < frames; ++f) p.coefficients.values[f] = int32_t(100 * f / (frames - 1));
+  p.alignment = array(12, frames, 1e-3f);
+  for (uint32_t f = 0; f < frames; ++f)
+    for (uint32_t e : {0u, 5u, 10u}) p.alignment.values[size_t(e) * frames + f] = 1000 + int32_t(f % 3);
+  return enc::WriteStream(c);
+}
+
+TEST(Twins, PartMapsInAVersion8FileHaveVersion6sLayout) {
+  const std::vector<uint8_t> with = SeamedWithMaps(true), without = SeamedWithMaps(false);
+  ASSERT_EQ(with[8], 8);
+  ASSERT_LE(without[8], 7);
+  const test::RawFile raw = test::SplitChunks(with);
+  const int paln = test::FindChunk(raw, format::kChunkPartAlignment);
+  ASSERT_GE(paln, 0);
+  // Six bytes of map reference (source 0, mask 0), then the array's runs.
+  const std::vector<uint8_t>& payload = raw.chunks[size_t(paln)].payload;
+  ASSERT_GE(payload.size(), 10u);
+  EXPECT_EQ(std::vector<uint8_t>(payload.begin(), payload.begin() + 6), std::vector<uint8_t>(6, 0));
+  uint32_t runs = 0;
+  std::memcpy(&runs, payload.data() + 6, 4);
+  EXPECT_EQ(runs, 12u);
+  ASSERT_EQ(test::OpenStatus(with), MPCA_OK);
+  test::ExpectSameFrames(with, without);
 }
 
 // Fox, a glTF character with every triangle's corners split apart: the
@@ -298,6 +399,10 @@ TEST(Twins, FoxIsMuchSmallerWithTwins) {
     const std::vector<uint8_t> without = Encode(a, o).bytes;
     EXPECT_EQ(with[8], 8);
     EXPECT_LT(double(with.size()), 0.75 * double(without.size())) << target << " %";
+    EncodeOptions single = o;  // the same single-pass encode with and without: the same frames
+    const std::vector<uint8_t> single_without = EncodePca(a, single).bytes;
+    single.twins = true;
+    test::ExpectSameFrames(EncodePca(a, single).bytes, single_without);
     std::printf("[ twins    ] Fox at %.1f %%: %zu bytes with twins, %zu without (%.3f)\n", target, with.size(),
                 without.size(), double(with.size()) / double(without.size()));
   }

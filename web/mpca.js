@@ -886,18 +886,25 @@ function buildNeighbours(N, tris, budget) {
   return { offsets: outOff, entries: raw, elem: null };
 }
 
-// Per part: element j's earlier neighbours (elements j' < j of the part).
-function buildPartLists(nb, N, ids, n, budget) {
+// Counts a part's lists' visits (section 6: its vertices' degrees) and
+// maps its vertices to elements in nb.elem (reset by the caller).
+function enterPart(nb, N, ids, n, budget) {
   if (!nb.elem) {
     budget.charge(4 * N);
     nb.elem = new Int32Array(N).fill(-1);
   }
-  const elem = nb.elem;
-  const { offsets, entries } = nb;
+  const { offsets } = nb;
   let visits = 0;
   for (let j = 0; j < n; j++) { const v = ids[j]; visits += offsets[v + 1] - offsets[v]; }
   budget.addWork(visits);
-  for (let j = 0; j < n; j++) elem[ids[j]] = j;
+  for (let j = 0; j < n; j++) nb.elem[ids[j]] = j;
+  return nb.elem;
+}
+
+// Per part: element j's earlier neighbours (elements j' < j of the part).
+function buildPartLists(nb, N, ids, n, budget) {
+  const elem = enterPart(nb, N, ids, n, budget);
+  const { offsets, entries } = nb;
   let pairs = 0;
   for (let j = 0; j < n; j++) {
     const v = ids[j];
@@ -921,18 +928,10 @@ function buildPartLists(nb, N, ids, n, budget) {
 // representative's earlier welded neighbours, the distinct representatives
 // r < s of the elements next to any member of s's group.
 function buildWeldedLists(nb, N, ids, n, rep, budget) {
-  if (!nb.elem) {
-    budget.charge(4 * N);
-    nb.elem = new Int32Array(N).fill(-1);
-  }
-  const elem = nb.elem;
+  const elem = enterPart(nb, N, ids, n, budget);
   const { offsets, entries } = nb;
-  let visits = 0;
-  for (let j = 0; j < n; j++) { const v = ids[j]; visits += offsets[v + 1] - offsets[v]; }
-  budget.addWork(visits);
-  for (let j = 0; j < n; j++) elem[ids[j]] = j;
   // Members of each group, the representative first, then ascending.
-  budget.charge(4 * (n + 1) + 8 * n);
+  budget.charge(4 * (n + 1) + 12 * n); // group offsets, members, their cursor, stamps
   const mo = new Uint32Array(n + 1);
   for (let j = 0; j < n; j++) mo[rep[j] + 1]++;
   for (let s = 0; s < n; s++) mo[s + 1] += mo[s];
@@ -966,7 +965,7 @@ function buildWeldedLists(nb, N, ids, n, rep, budget) {
   const lo = new Uint32Array(n + 1);
   const le = new Uint32Array(pairs);
   visit(true, lo, le);
-  budget.release(4 * (n + 1) + 8 * n);
+  budget.release(4 * (n + 1) + 12 * n);
   for (let j = 0; j < n; j++) elem[ids[j]] = -1;
   return { offsets: lo, entries: le, rep, pairs, bytes: 4 * (n + 1) + 4 * pairs };
 }

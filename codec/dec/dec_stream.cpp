@@ -285,8 +285,9 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
 // of the lists per run of MEAN and BASE) is added to *work and refused
 // before it is spent when the file's total would pass the bound.
 // Version 8, a part with twins: its welded lists (predictor 4) into
-// *lists, the visits added to *work as for the plain lists; the arrays
-// into `scratch` (freed by the caller).
+// *lists, the visits added to *work as for the plain lists; the lists in
+// scratch[3] and scratch[4] (freed by the caller, after the part's
+// arrays), the grouping they are built from freed here.
 mpca_status BuildWeldedLists(const Adjacency& adjacency, const uint32_t* local, const Part& part, uint64_t max_work,
                              Memory& memory, Freed* scratch, MeshLists* lists, uint64_t* work) {
   const uint32_t n = part.vertex_count;
@@ -311,6 +312,7 @@ mpca_status BuildWeldedLists(const Adjacency& adjacency, const uint32_t* local, 
   if (!indices) return memory.status();
   BuildWeldedNeighbours(adjacency.offsets, adjacency.indices, part.vertices, local, part.representative, member_offsets,
                         members, n, stamp, offsets, indices);
+  for (int i = 0; i < 3; ++i) memory.Free(scratch[i].p), scratch[i].p = nullptr;  // the grouping: built, not kept
   lists->representative = part.representative;
   lists->welded_offsets = offsets;
   lists->welded_indices = indices;
@@ -483,7 +485,7 @@ mpca_status OpenModel(const uint8_t* data, size_t size, const OpenOptions& optio
   m->version_major = version.major;
   m->version_minor = version.minor;
   if (s != MPCA_OK) return s;
-  const bool parts = version.major >= 2;  // 2, 4, 5, 6 or 7 (3 is opened above)
+  const bool parts = version.major >= 2;  // 2 or 4 to 8 (3 is opened above)
   const bool mesh_prediction = version.major >= 4;
   const bool rans = version.major >= 5;  // width 8 in any array
   const bool map_references = version.major >= 6;  // PALN runs from earlier parts' maps

@@ -215,13 +215,25 @@ MeshAdjacency AdjacencyOf(const std::vector<uint32_t>& triangles, uint32_t verte
   return m;
 }
 
-MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count) {
-  const uint32_t count = vertices ? uint32_t(vertices->size()) : vertex_count;
+namespace {
+
+// Each input vertex's element in a part's list of `vertices`, kNotInList
+// for those outside; empty when the list is every vertex in input order
+// (`vertices` null), where the element is the vertex.
+std::vector<uint32_t> LocalElements(const std::vector<uint32_t>* vertices, uint32_t vertex_count) {
   std::vector<uint32_t> local;
   if (vertices) {
     local.assign(vertex_count, kNotInList);
-    for (uint32_t j = 0; j < count; ++j) local[(*vertices)[j]] = j;
+    for (uint32_t j = 0; j < uint32_t(vertices->size()); ++j) local[(*vertices)[j]] = j;
   }
+  return local;
+}
+
+}  // namespace
+
+MeshElements ElementsOf(const MeshAdjacency& adjacency, const std::vector<uint32_t>* vertices, uint32_t vertex_count) {
+  const uint32_t count = vertices ? uint32_t(vertices->size()) : vertex_count;
+  const std::vector<uint32_t> local = LocalElements(vertices, vertex_count);
   const uint32_t* ids = vertices ? vertices->data() : nullptr;
   const uint32_t* map = vertices ? local.data() : nullptr;
   MeshElements e;
@@ -265,11 +277,7 @@ uint64_t AddTwins(const MeshAdjacency& adjacency, const std::vector<uint32_t>* v
                   const std::vector<uint32_t>& twins, MeshElements* e) {
   const uint32_t count = uint32_t(twins.size());
   if (std::all_of(twins.begin(), twins.end(), [](uint32_t t) { return t == 0; })) return 0;
-  std::vector<uint32_t> local;
-  if (vertices) {
-    local.assign(vertex_count, kNotInList);
-    for (uint32_t j = 0; j < count; ++j) local[(*vertices)[j]] = j;
-  }
+  const std::vector<uint32_t> local = LocalElements(vertices, vertex_count);
   const uint32_t* ids = vertices ? vertices->data() : nullptr;
   const uint32_t* map = vertices ? local.data() : nullptr;
   e->representative.resize(count);

@@ -131,7 +131,8 @@ MapReference ChooseMapReference(const StreamContents& c, size_t i) {
 // version 5 when some array takes width 8, else 4. *used tells whether the
 // modern file pays (else it is not finished and the caller writes the older
 // layout).
-std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used) {
+// *twins_found (when given) tells whether some part had twins to offer.
+std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used, bool* twins_found = nullptr) {
   using namespace format;
   const StreamContents* source = &given;
   StreamContents one_part;
@@ -207,6 +208,8 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
         twins.clear();
         for (MeshElements& e : elements) e.representative.clear(), e.welded_offsets.clear(), e.welded_indices.clear();
       }
+      if (twins_found)
+        for (const MeshElements& e : elements) *twins_found |= !e.representative.empty();
     }
   }
   auto not_modern = [&] {
@@ -330,17 +333,18 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used)
 
 std::vector<uint8_t> WriteStream(const StreamContents& c) {
   if ((c.mesh_prediction && c.triangles && !c.triangles->empty()) || c.rans) {
-    bool used = false;
-    std::vector<uint8_t> modern_file = Write(c, true, &used);
+    bool used = false, twins_found = false;
+    std::vector<uint8_t> modern_file = Write(c, true, &used, &twins_found);
     // Predictor 4 is chosen array by array, but its twins array in PART
     // is paid once for the file: a version 8 file is kept only where it
-    // is smaller than the same file without twins.
-    if (used && c.twins && modern_file[8] == 8) {
+    // is smaller than the same file without twins, and where the twins
+    // array made the modern layout not pay, it is tried without them.
+    if (twins_found && (!used || modern_file[8] == 8)) {
       StreamContents without = c;
       without.twins = false;
       bool also = false;
       std::vector<uint8_t> other = Write(without, true, &also);
-      if (also && other.size() <= modern_file.size()) return other;
+      if (also && (!used || other.size() <= modern_file.size())) return other;
     }
     if (used) return modern_file;
   }
