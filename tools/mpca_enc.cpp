@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   bool no_mesh_prediction = false;
   app.add_flag("--no-mesh-prediction", no_mesh_prediction,
                "do not predict means and bases from their mesh neighbours (default: used where it is smaller, a "
-               "version 4.0 to 7.0 file; with --no-rans too, a 1.0 or 2.0 file that decoders of mpca 0.3 read)");
+               "version 4.0 to 8.0 file; with --no-rans too, a 1.0 or 2.0 file that decoders of mpca 0.3 read)");
   bool no_rans = false;
   app.add_flag("--no-rans", no_rans,
                "code residuals with zstd only, not rANS (default: rANS in every array where it is smaller, a version "

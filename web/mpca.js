@@ -1,5 +1,5 @@
 // mpca.js: an independent decoder of the mpca animated-mesh bitstream
-// (versions 1.0 to 7.0), written from spec/mpca_format.md alone.
+// (versions 1.0 to 8.0), written from spec/mpca_format.md alone.
 // ES module; runs in Node (>= 18) and in browsers. Dependencies: fzstd (zstd
 // frames) and a Draco decoder module (draco3d, or the one three.js ships).
 //

@@ -458,7 +458,7 @@ mpca_status ParseHeader(const ChunkView& chunk, const OpenOptions& options, Mode
   // Later minor versions may append fields: the rest of the payload is ignored.
   const uint8_t expected_method = m->version_major == 1   ? format::kMethodPca
                                   : m->version_major == 3 ? format::kMethodWindows
-                                                          : format::kMethodParts;  // 2, 4, 5, 6 and 7
+                                                          : format::kMethodParts;  // 2 and 4 to 8
   if (m->method != expected_method) return MPCA_ERROR_MALFORMED;
   if (!(std::isfinite(m->fps) && m->fps > 0)) return MPCA_ERROR_MALFORMED;
   if (m->vertex_count == 0 || m->frame_count == 0) return MPCA_ERROR_MALFORMED;

@@ -91,7 +91,7 @@ typedef struct mpca_info {
   uint32_t component_count; /* K, PCA bases */
   uint32_t part_count;      /* 1 for single-pass PCA */
   float frames_per_second;
-  uint16_t version_major;   /* 1 to 7 (spec/mpca_format.md section 2): 4 adds mesh prediction, 5 rANS, 6 map references, 7 table references */
+  uint16_t version_major;   /* 1 to 8 (spec/mpca_format.md section 2): 4 adds mesh prediction, 5 rANS, 6 map references, 7 table references, 8 twins */
   uint16_t version_minor;
   uint8_t method;           /* 0 = single-pass PCA, 1 = per-part PCA, 2 = time windows (version 3) */
   uint8_t aligned;          /* 1 when any maps are applied: the global ALGN or a part's own PALN */
