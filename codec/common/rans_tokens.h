@@ -126,12 +126,20 @@ inline uint32_t ContextCount(uint32_t mode) { return mode == 0 ? 1 : mode == 1 ?
 // Context of an element from the tokens of the two elements before it in
 // its run (`previous`, `before`) and of the element at the same position of
 // the run before (`above`), each 0 where there is none: always 0 in mode 0.
+// `near` of a sum s of the two clamped tokens: s up to 2, then 3 (3-4), 4
+// (5-7), 5 (8-11), 6 (12-30); and the class of `above`: 0, 1 (1-2), 2.
+// Counted by comparisons, not branched on: the decoder computes one per
+// element.
+inline uint32_t NearContext(uint32_t previous, uint32_t before) {
+  const uint32_t s = (previous < 15 ? previous : 15) + (before < 15 ? before : 15);
+  return (s < 3 ? s : 3) + (s >= 5) + (s >= 8) + (s >= 12);
+}
+inline uint32_t AboveClass(uint32_t above) { return uint32_t(above >= 1) + uint32_t(above >= 3); }
 inline uint32_t ContextOf(uint32_t mode, uint32_t previous, uint32_t before, uint32_t above) {
   if (mode == 0) return 0;
-  const uint32_t s = (previous < 15 ? previous : 15) + (before < 15 ? before : 15);
-  const uint32_t near = s <= 2 ? s : s <= 4 ? 3 : s <= 7 ? 4 : s <= 11 ? 5 : 6;
+  const uint32_t near = NearContext(previous, before);
   if (mode == 1) return near;
-  return near + 7 * (above == 0 ? 0 : above <= 2 ? 1 : 2);
+  return near + 7 * AboveClass(above);
 }
 
 // An element's context in `mode` from its mode 2 context (mode 1's is the

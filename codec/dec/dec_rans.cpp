@@ -29,8 +29,80 @@ struct Table {
 uint32_t ExtraBitsAt(const uint8_t* raw, uint32_t raw_size, uint64_t bit, uint32_t n) {
   const uint64_t at = bit / 8;
   uint64_t window = 0;
-  for (uint32_t i = 0; i < 5 && at + i < raw_size; ++i) window |= uint64_t(raw[at + i]) << (8 * i);
+  if (at + 5 <= raw_size) {  // all five bytes there: no test per byte
+    window = uint64_t(raw[at]) | uint64_t(raw[at + 1]) << 8 | uint64_t(raw[at + 2]) << 16 |
+             uint64_t(raw[at + 3]) << 24 | uint64_t(raw[at + 4]) << 32;
+  } else {
+    for (uint32_t i = 0; i < 5 && at + i < raw_size; ++i) window |= uint64_t(raw[at + i]) << (8 * i);
+  }
   return uint32_t((window >> (bit % 8)) & ((uint64_t(1) << n) - 1));
+}
+
+// The elements of a payload after its tables: the rANS state, the stream
+// and the raw extra bits as RansUnpack found them.
+struct Payload {
+  const Table* tables;
+  uint32_t x;
+  const uint8_t* stream;
+  size_t stream_size;
+  const uint8_t* raw;
+  uint32_t raw_size;
+};
+
+// Decodes every element in context mode `kMode`, counting each token per
+// mode 2 context into `counted` when `kCount` (version 7). A template so
+// that the per-element context needs no test of the mode. On success the
+// final state, the stream bytes and the extra bits read are left in *end
+// for the caller's checks.
+template <uint32_t kMode, bool kCount>
+mpca_status DecodeElements(const Payload& p, uint32_t runs, uint32_t run_length, uint32_t* codes,
+                           RansTableSet* counted, uint32_t* x_end, size_t* next_end, uint64_t* bit_end) {
+  uint32_t x = p.x;
+  size_t next = 0;
+  uint64_t bit = 0;
+  const uint64_t raw_bits = uint64_t(p.raw_size) * 8;
+  for (uint32_t r = 0; r < runs; ++r) {
+    uint32_t previous = 0, before = 0;
+    const uint32_t* above_run = r > 0 ? codes + uint64_t(r - 1) * run_length : nullptr;
+    uint32_t* out = codes + uint64_t(r) * run_length;
+    for (uint32_t j = 0; j < run_length; ++j) {
+      // The mode 2 context, which the counts need whatever the mode (the
+      // element above is read only where one of them uses it); the mode's
+      // own context follows from it.
+      const uint32_t near = kMode == 0 && !kCount ? 0 : NearContext(previous, before);
+      uint32_t c2 = near;
+      if (kMode == 2 || kCount) {
+        const uint32_t above = above_run ? TokenOf(above_run[j]) : 0;
+        c2 = near + 7 * AboveClass(above);
+      }
+      const Table& t = p.tables[kMode == 0 ? 0 : kMode == 1 ? near : c2];
+      if (!t.used) return MPCA_ERROR_ENTROPY;
+      const uint32_t slot = x & (kProbScale - 1);
+      uint32_t token = t.first[slot >> kBucketBits];
+      while (slot >= t.start[token + 1]) ++token;  // stops by 58: start[59] = 4096 > slot
+      // x < 2^31, so freq * (x >> 12) + slot - start < 2^31 too.
+      x = uint32_t(t.freq[token]) * (x >> kProbBits) + slot - t.start[token];
+      while (x < kStateLow) {
+        if (next == p.stream_size) return MPCA_ERROR_ENTROPY;
+        x = (x << 8) | p.stream[next++];
+      }
+      const uint32_t n = ExtraBits(token);
+      uint32_t extra = 0;
+      if (n) {
+        if (raw_bits - bit < n) return MPCA_ERROR_ENTROPY;
+        extra = ExtraBitsAt(p.raw, p.raw_size, bit, n);
+        bit += n;
+      }
+      out[j] = CodeOf(token, extra);
+      if (kCount) ++counted->counts[c2][token];
+      before = previous;
+      previous = token;
+    }
+  }
+  *x_end = x;
+  *next_end = next;
+  *bit_end = bit;
+  return MPCA_OK;
 }
 
 // A frequency: one byte under 128, else two (LEB128, low seven bits first).
@@ -118,48 +190,20 @@ mpca_status RansUnpack(const uint8_t* packed, size_t size, uint32_t runs, uint32
     counted = &history->ring[history->count % kTableSources];
     std::memset(counted, 0, sizeof *counted);
   }
-  const uint8_t* stream = packed + in.position();
-  const size_t stream_size = in.remaining();
+  const Payload payload{tables, x, packed + in.position(), in.remaining(), raw, raw_size};
   size_t next = 0;
   uint64_t bit = 0;
-  const uint64_t raw_bits = uint64_t(raw_size) * 8;
-  for (uint32_t r = 0; r < runs; ++r) {
-    uint32_t previous = 0, before = 0;
-    for (uint32_t j = 0; j < run_length; ++j) {
-      // The mode 2 context, which the counts need whatever the mode (the
-      // element above is read only where one of them uses it); the mode's
-      // own context follows from it.
-      const bool above_needed = mode == 2 || history;
-      const uint32_t above = above_needed && r > 0 ? TokenOf(codes[uint64_t(r - 1) * run_length + j]) : 0;
-      const uint32_t c2 = ContextOf(2, previous, before, above);
-      const uint32_t c = ContextInMode(mode, c2);
-      const Table& t = tables[c];
-      if (!t.used) return MPCA_ERROR_ENTROPY;
-      const uint32_t slot = x & (kProbScale - 1);
-      uint32_t token = t.first[slot >> kBucketBits];
-      while (slot >= t.start[token + 1]) ++token;  // stops by 58: start[59] = 4096 > slot
-      // x < 2^31, so freq * (x >> 12) + slot - start < 2^31 too.
-      x = uint32_t(t.freq[token]) * (x >> kProbBits) + slot - t.start[token];
-      while (x < kStateLow) {
-        if (next == stream_size) return MPCA_ERROR_ENTROPY;
-        x = (x << 8) | stream[next++];
-      }
-      const uint32_t n = ExtraBits(token);
-      uint32_t extra = 0;
-      if (n) {
-        if (raw_bits - bit < n) return MPCA_ERROR_ENTROPY;
-        extra = ExtraBitsAt(raw, raw_size, bit, n);
-        bit += n;
-      }
-      codes[uint64_t(r) * run_length + j] = CodeOf(token, extra);
-      if (counted) ++counted->counts[c2][token];
-      before = previous;
-      previous = token;
-    }
-  }
+  using Decode = mpca_status (*)(const Payload&, uint32_t, uint32_t, uint32_t*, RansTableSet*, uint32_t*, size_t*,
+                                 uint64_t*);
+  static constexpr Decode kDecode[2][kModeCount] = {
+      {DecodeElements<0, false>, DecodeElements<1, false>, DecodeElements<2, false>},
+      {DecodeElements<0, true>, DecodeElements<1, true>, DecodeElements<2, true>}};
+  if (mpca_status s = kDecode[counted ? 1 : 0][mode](payload, runs, run_length, codes, counted, &x, &next, &bit);
+      s != MPCA_OK)
+    return s;
   // The encoder starts from kStateLow and writes no byte it does not need:
   // anything else is a damaged stream.
-  if (x != kStateLow || next != stream_size) return MPCA_ERROR_ENTROPY;
+  if (x != kStateLow || next != payload.stream_size) return MPCA_ERROR_ENTROPY;
   if (raw_size != (bit + 7) / 8) return MPCA_ERROR_ENTROPY;
   if (bit % 8 && (raw[bit / 8] >> (bit % 8)) != 0) return MPCA_ERROR_ENTROPY;
   if (history) ++history->count;
