@@ -174,8 +174,13 @@ TEST(Rans, EncoderPayloadsDecodeToTheirInput) {
     uint32_t runs, run_length;
     int kind;
   };
-  for (const Case c : {Case{3, 1000, 0}, Case{1, 1, 0}, Case{5, 300, 1}, Case{2, 4000, 2}, Case{4, 50, 3},
-                       Case{1, 20000, 0}}) {
+  // Kind 2 on 1 to 12 elements: raw extra bits of 4 to 48 bytes, so that
+  // reads near raw's end (fewer than five bytes left) and away from it
+  // both occur, at every bit offset.
+  std::vector<Case> cases = {Case{3, 1000, 0}, Case{1, 1, 0}, Case{5, 300, 1}, Case{2, 4000, 2}, Case{4, 50, 3},
+                             Case{1, 20000, 0}};
+  for (uint32_t n = 1; n <= 12; ++n) cases.push_back(Case{1, n, 2});
+  for (const Case c : cases) {
     std::vector<uint32_t> codes(size_t(c.runs) * c.run_length);
     std::geometric_distribution<uint32_t> small(0.3);
     for (size_t i = 0; i < codes.size(); ++i) {

@@ -194,17 +194,27 @@ TEST(TableReferences, EveryArrayLeavesItsOwnCountsPerMode2Context) {
   dec::Memory memory(nullptr, uint64_t(1) << 30);
   dec::RansHistory history(memory);
   uint32_t codes[2];
-  ASSERT_EQ(dec::RansUnpack(first.data(), first.size(), 2, 1, memory, codes, &history), MPCA_OK);
-  EXPECT_EQ(codes[0], 1u);
-  EXPECT_EQ(codes[1], 0u);
-  EXPECT_EQ(history.ring[0].counts[0][1], 1u);
-  EXPECT_EQ(history.ring[0].counts[7][0], 1u);
-  EXPECT_EQ(history.ring[0].counts[0][0], 0u);
+  // Codes 1, 0 in two runs of one, leaving token 1 in context 0 and token 0
+  // in context 7 (above it, token 1), in ring entry `entry`.
+  auto expect_hand_worked = [&](const std::vector<uint8_t>& payload, uint32_t entry) {
+    ASSERT_EQ(dec::RansUnpack(payload.data(), payload.size(), 2, 1, memory, codes, &history), MPCA_OK);
+    EXPECT_EQ(codes[0], 1u);
+    EXPECT_EQ(codes[1], 0u);
+    EXPECT_EQ(history.ring[entry].counts[0][1], 1u);
+    EXPECT_EQ(history.ring[entry].counts[7][0], 1u);
+    EXPECT_EQ(history.ring[entry].counts[0][0], 0u);
+  };
+  expect_hand_worked(first, 0);
   ASSERT_EQ(dec::RansUnpack(second.data(), second.size(), 1, 1, memory, codes, &history), MPCA_OK);
   EXPECT_EQ(codes[0], 0u);
   for (uint32_t c = 0; c < rans::kMaxContexts; ++c)
     for (uint32_t t = 0; t < rans::kTokenCount; ++t)
       EXPECT_EQ(history.ring[1].counts[c][t], c == 0 && t == 0 ? 1u : 0u) << "context " << c << " token " << t;
+  // The first payload in mode 1, its seven contexts sharing the one table
+  // (so the same stream): its counts too are per mode 2 context, the
+  // element above included, though mode 1 itself never looks above.
+  expect_hand_worked({1, 2, 0x80, 0x10, 0x80, 0x10, 255, 255, 255, 255, 255, 255, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02},
+                     2);
 }
 
 // A small deterministic generator (the same values on every platform).

@@ -23,9 +23,9 @@ struct Table {
   uint8_t first[kProbScale >> kBucketBits];
 };
 
-// The n (1 to 31) extra bits at bit `bit` of raw, least significant first:
-// the five bytes that hold them read at once (the caller checked that they
-// lie within raw_size).
+// The n (1 to 31) extra bits at bit `bit` of raw, least significant first
+// (the caller checked that the n bits lie within raw): the five bytes that
+// hold them read at once, or, near raw's end, those of them there are.
 uint32_t ExtraBitsAt(const uint8_t* raw, uint32_t raw_size, uint64_t bit, uint32_t n) {
   const uint64_t at = bit / 8;
   uint64_t window = 0;
@@ -52,8 +52,8 @@ struct Payload {
 // Decodes every element in context mode `kMode`, counting each token per
 // mode 2 context into `counted` when `kCount` (version 7). A template so
 // that the per-element context needs no test of the mode. On success the
-// final state, the stream bytes and the extra bits read are left in *end
-// for the caller's checks.
+// final state, the stream bytes and the extra bits read are left in
+// *x_end, *next_end and *bit_end for the caller's checks.
 template <uint32_t kMode, bool kCount>
 mpca_status DecodeElements(const Payload& p, uint32_t runs, uint32_t run_length, uint32_t* codes,
                            RansTableSet* counted, uint32_t* x_end, size_t* next_end, uint64_t* bit_end) {

@@ -147,4 +147,11 @@ test('a mode 0 array counts per mode 2 context, the element above included', () 
   // what the second leaves is its own counts: token 0 in context 0, nothing else
   const own = history.ring[1];
   for (let i = 0; i < 21 * 59; i++) assert.equal(own[i], i === 0 ? 1 : 0);
+  // the first payload in mode 1, its seven contexts sharing one table: counted per mode 2 context too
+  const mode1 = Uint8Array.from([1, 2, 0x80, 0x10, 0x80, 0x10, 255, 255, 255, 255, 255, 255, 0, 0, 0, 0, 0x00, 0x08, 0x00, 0x02]);
+  assert.deepEqual(Array.from(ransCodes(mode1, 0, mode1.length, 2, 1, budget, history)), [1, 0]);
+  const third = history.ring[2];
+  assert.equal(third[59 * 0 + 1], 1);
+  assert.equal(third[59 * 7 + 0], 1);
+  assert.equal(third[59 * 0 + 0], 0);
 });
