@@ -175,4 +175,14 @@ inline uint32_t MeshPrediction(const int32_t* values, const uint32_t* neighbours
   return uint32_t(uint64_t(q));
 }
 
+// Element j's prediction under predictor 3, or under predictor 4 with
+// `rep` (the part's representatives; null without twins, where 4 is 3): a
+// copy takes its representative's value, any other element the mean of its
+// list (offsets/indices: the earlier or the earlier welded neighbours).
+inline uint32_t ElementPrediction(const int32_t* values, const uint32_t* rep, const uint32_t* offsets,
+                                  const uint32_t* indices, uint32_t j, uint32_t previous) {
+  if (rep && rep[j] != j) return uint32_t(values[rep[j]]);
+  return MeshPrediction(values, indices + offsets[j], offsets[j + 1] - offsets[j], previous);
+}
+
 }  // namespace mpca

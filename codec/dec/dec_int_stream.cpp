@@ -95,10 +95,8 @@ mpca_status Reconstruct(uint32_t runs, uint32_t run_length, uint8_t predictor, c
       uint32_t previous = 0;
       for (uint32_t i = 0; i < run_length; ++i) {
         const uint64_t index = uint64_t(r) * run_length + i;
-        const uint32_t first = offsets[i];
-        const uint32_t prediction = rep && rep[i] != i ? uint32_t(values[rep[i]])
-                                                       : MeshPrediction(values, indices + first, offsets[i + 1] - first, previous);
-        const uint32_t value = uint32_t(Unzigzag(code(index))) + prediction;
+        const uint32_t value =
+            uint32_t(Unzigzag(code(index))) + ElementPrediction(values, rep, offsets, indices, i, previous);
         values[i] = int32_t(value);
         previous = value;
         out[index] = float(int32_t(value)) * step[r];

@@ -60,8 +60,6 @@ void PlanarToInterleaved(const float* planar, uint32_t n, float* xyz) {
     for (int c = 0; c < 3; ++c) xyz[3 * i + c] = planar[uint64_t(c) * n + i];
 }
 
-// Version 2 part table: counts, then every part's vertex ids and blend
-// weights as two quantized arrays over all memberships.
 // A part's twins (spec 4.8): each an integer t in [0, j] at element j;
 // the representatives are kept only when some t is not 0.
 mpca_status PartTwins(const float* twins, Memory& memory, Part* part) {
@@ -80,6 +78,9 @@ mpca_status PartTwins(const float* twins, Memory& memory, Part* part) {
   return MPCA_OK;
 }
 
+// Version 2 part table: counts, then every part's vertex ids and blend
+// weights as two quantized arrays over all memberships (version 8: and
+// their twin offsets, a third).
 mpca_status ParsePartTable(const ChunkView& chunk, Memory& memory, Model* m) {
   format::ByteReader in(chunk.payload, chunk.length);
   const uint32_t count = in.U32();
@@ -279,11 +280,6 @@ mpca_status DecodePartTables(format::ByteReader& mean_in, format::ByteReader& ba
   return s;
 }
 
-// Version 4: one part's tables, its MEAN and BASE arrays predicted over
-// the part's lists of earlier neighbours, built here once for all its runs
-// and freed after. The work (the visits to build the lists, then one visit
-// of the lists per run of MEAN and BASE) is added to *work and refused
-// before it is spent when the file's total would pass the bound.
 // Version 8, a part with twins: its welded lists (predictor 4) into
 // *lists, the visits added to *work as for the plain lists; the lists in
 // scratch[3] and scratch[4] (freed by the caller, after the part's
@@ -319,6 +315,11 @@ mpca_status BuildWeldedLists(const Adjacency& adjacency, const uint32_t* local, 
   return MPCA_OK;
 }
 
+// Version 4: one part's tables, its MEAN and BASE arrays predicted over
+// the part's lists of earlier neighbours, built here once for all its runs
+// and freed after. The work (the visits to build the lists, then one visit
+// of the lists per run of MEAN and BASE) is added to *work and refused
+// before it is spent when the file's total would pass the bound.
 mpca_status DecodeMeshPredictedPart(format::ByteReader& mean_in, format::ByteReader& bases_in,
                                     format::ByteReader& coef_in, uint32_t frames, const Adjacency& adjacency,
                                     uint64_t max_work, bool rans, bool welded, const ChunkTables& tables,

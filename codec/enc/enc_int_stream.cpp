@@ -51,14 +51,12 @@ std::vector<int32_t> Residuals(const QuantizedArray& a, uint8_t predictor, const
     const bool welded = predictor == format::kPredictWelded;
     const uint32_t* offsets = welded ? mesh->welded_offsets.data() : mesh->offsets.data();
     const uint32_t* indices = welded ? mesh->welded_indices.data() : mesh->indices.data();
+    const uint32_t* rep = welded ? mesh->representative.data() : nullptr;
     for (uint32_t run = 0; run < a.runs; ++run) {
       const int32_t* values = a.values.data() + size_t(run) * a.run_length;
       uint32_t previous = 0;
       for (uint32_t j = 0; j < a.run_length; ++j) {
-        const uint32_t first = offsets[j];
-        const uint32_t rep = welded ? mesh->representative[j] : j;
-        const uint32_t prediction = rep != j ? uint32_t(values[rep])
-                                             : MeshPrediction(values, indices + first, offsets[j + 1] - first, previous);
+        const uint32_t prediction = ElementPrediction(values, rep, offsets, indices, j, previous);
         r[size_t(run) * a.run_length + j] = int32_t(uint32_t(values[j]) - prediction);
         previous = uint32_t(values[j]);
       }
