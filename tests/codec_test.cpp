@@ -304,6 +304,24 @@ TEST(Decoder, DecodingAFrameAllocatesNothing) {
   mpca_decoder_destroy(d);
 }
 
+// The single pass refines its two alignments' plans side by side when
+// their estimates are close: the file is the same for any thread count,
+// on a clip where both plans are refined (two first rounds in progress).
+TEST(Codec, SinglePassIsTheSameForAnyThreadCount) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {16, 40, 30.0});
+  EncodeOptions o;
+  o.method = Method::kPca;
+  o.threads = 1;
+  int first_rounds = 0;
+  o.progress = [&](const std::string& s) { first_rounds += s.find("(attempt 1)") != std::string::npos; };
+  const std::vector<uint8_t> one = Encode(a, o).bytes;
+  ASSERT_EQ(first_rounds, 2) << "both plans refined";
+  for (int threads : {2, 3}) {
+    o.threads = threads;
+    EXPECT_TRUE(Encode(a, o).bytes == one) << threads << " threads";
+  }
+}
+
 // Threads only share out independent candidates: the bytes are the same
 // for any thread count (a batch scheduler may run the tool anywhere).
 TEST(Codec, OutputIsTheSameForAnyThreadCount) {

@@ -475,19 +475,19 @@ TEST(MotionCodec, SharedGramsMakeTheFilesEachSideMakesAlone) {
   const std::vector<uint8_t> motion = EncodeMotion(a, o).bytes, single = EncodePca(a, o).bytes;
   {
     enc::ClipGrams grams;  // the single pass first, as in most default encodes
-    EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
+    EXPECT_TRUE(enc::FinishBest(EncodePcaCandidates(a, o, &grams), o).bytes == single);
     const size_t made = grams.made(), asked = grams.requests();
     EXPECT_EQ(made, 2u);  // with and without affine alignment
-    EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
+    EXPECT_TRUE(enc::FinishBest(EncodeMotionCandidates(a, o, &grams), o).bytes == motion);
     EXPECT_EQ(grams.made(), made) << "the motion side made its own Grams";
     EXPECT_GE(grams.requests() - asked, 2u) << "the motion side did not ask for the shared Grams";
   }
   {
     enc::ClipGrams grams;  // the motion side first (one thread, or a slow single pass)
-    EXPECT_TRUE(EncodeMotionSharing(a, o, &grams).bytes == motion);
+    EXPECT_TRUE(enc::FinishBest(EncodeMotionCandidates(a, o, &grams), o).bytes == motion);
     const size_t made = grams.made(), asked = grams.requests();
     EXPECT_EQ(made, 2u);
-    EXPECT_TRUE(EncodePcaSharing(a, o, &grams).bytes == single);
+    EXPECT_TRUE(enc::FinishBest(EncodePcaCandidates(a, o, &grams), o).bytes == single);
     EXPECT_EQ(grams.made(), made) << "the single pass made its own Grams";
     EXPECT_GE(grams.requests() - asked, 2u) << "the single pass did not ask for the shared Grams";
   }

@@ -18,6 +18,7 @@
 #include <mutex>
 #include <vector>
 
+#include "codec/enc/enc_finish.h"
 #include "codec/enc/enc_pca.h"
 #include "codec/enc/encoder.h"
 
@@ -57,10 +58,15 @@ class ClipGrams {
 
 namespace mpca {
 
-// EncodePca and EncodeMotion with the clip's Grams shared with the other
-// side of the same encode (Encode passes one ClipGrams to both); null:
-// made alone, the same way, as the public functions do.
-EncodeResult EncodePcaSharing(const Animation& animation, const EncodeOptions& options, enc::ClipGrams* grams);
-EncodeResult EncodeMotionSharing(const Animation& animation, const EncodeOptions& options, enc::ClipGrams* grams);
+// EncodePca's and EncodeMotion's candidate files before their final write
+// (enc_finish.h), with the clip's Grams shared with the other side of the
+// same encode (Encode passes one ClipGrams to both); null: made alone, the
+// same way, as the public functions do. Encode ranks both sides'
+// candidates together and finishes only the kept one.
+std::vector<enc::Unfinished> EncodePcaCandidates(const Animation& animation, const EncodeOptions& options,
+                                                 enc::ClipGrams* grams);
+std::vector<enc::Unfinished> EncodeMotionCandidates(const Animation& animation, const EncodeOptions& options,
+                                                    enc::ClipGrams* grams);
+std::vector<enc::Unfinished> SinglePartWithMapsCandidates(const Animation& animation, const EncodeOptions& options);
 
 }  // namespace mpca

@@ -311,7 +311,7 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   // predictor) are compressed at a fast zstd level, the least one is also
   // coded with width 8 when `rans`, and the smallest wins (zstd's matches
   // can reverse an entropy ranking); at `level` the best zstd candidate is
-  // compressed again and replaces a zstd winner or a larger width-8 one.
+  // compressed again (below: which winners it may replace).
   // Each predictor's residuals are made once and reused by the estimate,
   // the trials and the final compression; at a fast level the trial's
   // bytes are the final ones.
@@ -361,14 +361,16 @@ uint8_t WriteQuantizedArray(format::ByteWriter& out, const QuantizedArray& a, in
   // Measured in the trial, where every candidate is at the same footing
   // (a zstd winner's bytes at `level` are not known for the others).
   if (saved) *saved = older_size == SIZE_MAX || older_size < best.size() ? 0 : older_size - best.size();
-  if (level != fast) {
-    // The best zstd trial at `level`: it replaces a zstd winner, and may
-    // still beat width 8 (zstd's slow levels find long matches, as on the
-    // generated biped's mirrored limbs).
+  // At `level`, the best zstd trial is compressed again: it replaces the
+  // winner where smaller (a slower level is not always smaller), except a
+  // width-8 winner where the history says they stand (RansHistory).
+  if (level != fast && !(best.width == format::kWidthRans && history && history->keep_width8)) {
+    // zstd's slow levels find long matches, as on the generated biped's
+    // mirrored limbs.
     Candidate z;
     z.predictor = best_zstd.predictor;
     z.packed = Pack(residuals[z.predictor], &z.width, level);
-    if (best.width != format::kWidthRans || z.size() < best.size()) best = std::move(z);
+    if (z.size() < best.size()) best = std::move(z);
   }
   if (rans_used) *rans_used = best.width == format::kWidthRans;
   if (history && best.width == format::kWidthRans) {

@@ -24,8 +24,8 @@ constexpr int kMaxRequantizations = 3;  // of maps and means, in a layout's refi
 
 }  // namespace
 
-EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
-                          double budget, const LayoutStart* start, LayoutStart* ended) {
+Unfinished EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+                        double budget, const LayoutStart* start, LayoutStart* ended) {
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
   const uint32_t n = a.vertex_count, m = a.frame_count;
   const Segmentation& seg = layout.seg;
@@ -127,13 +127,14 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
   contents.topology = topology.payload;
   contents.alignment = global_frames->alignment;
   contents.multipart = true;
-  contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.zstd_level = FastLevel(o);
   contents.mesh_prediction = o.mesh_prediction;
   contents.rans = o.rans_coding;
-  // Map and table references only in the final write below: they are
-  // lossless (the attempts' errors are the same without them), and
-  // searching map references in every attempt cost 5 % of chickenCrossing's
-  // default encode. The attempts are then ranked by their size without.
+  // Map and table references and twins only in the candidate's write
+  // (WithEveryTool): they are lossless (the attempts' errors are the same
+  // without them), and searching map references in every attempt cost 5 %
+  // of chickenCrossing's default encode. The attempts are then ranked by
+  // their size without.
   contents.map_references = false;
   contents.table_references = false;
   contents.twins = false;
@@ -254,18 +255,7 @@ EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const Mesh
     errors += text;
   }
   if (!errors.empty()) best_contents.metadata.push_back({"part_kg_percent", errors});
-  say("compressing at zstd level " + std::to_string(o.zstd_level));
-  best_contents.zstd_level = o.zstd_level;
-  best_contents.map_references = o.map_references;
-  best_contents.table_references = o.table_references;
-  best_contents.twins = o.twins;
-  best.bytes = WriteStream(best_contents);
-  // The self-check decoded the attempt's file, not this one. Its frames
-  // are the same (map and table references and the zstd level change no
-  // value), so what is left to check is that it opens: a file the encoder
-  // cannot read back is its own bug, refused here rather than written.
-  if (!FileOpens(best.bytes)) throw std::logic_error("the final file does not open");
-  return best;
+  return WithEveryTool(std::move(best), std::move(best_contents), o);
 }
 
 }  // namespace mpca::enc

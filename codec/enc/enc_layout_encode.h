@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "codec/enc/enc_finish.h"
 #include "codec/enc/enc_layout.h"
 
 namespace mpca::enc {
@@ -19,9 +20,11 @@ struct LayoutStart {
   double pca_budget = 0, noise_step = 0;
 };
 
+// The layout's smallest file that met the target (or the one nearest it),
+// unfinished: FinishBest writes the kept candidate at the final zstd level.
 // `start`, when given and of the layout's part count, replaces the map
 // trial and the first step; `ended`, when given, receives this encode's.
-EncodeResult EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
+Unfinished EncodeLayout(const Animation& a, const EncodeOptions& o, const MeshGraph& graph, Layout layout,
                           double budget, const LayoutStart* start = nullptr, LayoutStart* ended = nullptr);
 
 }  // namespace mpca::enc

@@ -53,9 +53,11 @@ std::vector<MotionOptions> SegmentationSettings(const MotionOptions& given) {
 
 }  // namespace
 
-EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) { return EncodeMotionSharing(a, o, nullptr); }
+EncodeResult EncodeMotion(const Animation& a, const EncodeOptions& o) {
+  return FinishBest(EncodeMotionCandidates(a, o, nullptr), o);
+}
 
-EncodeResult EncodeMotionSharing(const Animation& a, const EncodeOptions& o, ClipGrams* grams) {
+std::vector<Unfinished> EncodeMotionCandidates(const Animation& a, const EncodeOptions& o, ClipGrams* grams) {
   Validate(a);
   const double budget = BudgetFor(a, o.target_error).budget;
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
@@ -87,7 +89,7 @@ EncodeResult EncodeMotionSharing(const Animation& a, const EncodeOptions& o, Cli
   }
   if (distinct.empty()) {
     say("one part: single-pass PCA");
-    return EncodePcaSharing(a, o, grams);
+    return EncodePcaCandidates(a, o, grams);
   }
   // The global alignment is chosen on the first decomposition, then every
   // decomposition is scored under it.
@@ -199,7 +201,7 @@ EncodeResult EncodeMotionSharing(const Animation& a, const EncodeOptions& o, Cli
   // every part needs more than it may have): single-pass PCA can.
   if (!layouts[chosen].alloc.feasible) {
     say("parts cannot reach the target: single-pass PCA");
-    return EncodePcaSharing(a, o, grams);
+    return EncodePcaCandidates(a, o, grams);
   }
   // The global frames (3N x M) are let go here so that each encode below
   // holds at most one copy: a layout that lost them rebuilds them (the same
@@ -214,25 +216,29 @@ EncodeResult EncodeMotionSharing(const Animation& a, const EncodeOptions& o, Cli
     const bool confirm =
         smoothed_layout.alloc.feasible && smoothed_layout.bits <= 1.05 * layouts[chosen].bits_unmapped;
     LayoutStart ended;
-    EncodeResult r = EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget, nullptr, &ended);
+    std::vector<Unfinished> files;
+    files.push_back(EncodeLayout(a, o, graph, std::move(layouts[chosen]), budget, nullptr, &ended));
     if (confirm) {
       try {
-        EncodeResult s = EncodeLayout(a, o, graph, std::move(smoothed_layout), budget, &ended);
-        if (BetterResult(s, r)) r = std::move(s);
+        files.push_back(EncodeLayout(a, o, graph, std::move(smoothed_layout), budget, &ended));
       } catch (const Error&) {
         // its maps turned singular when requantized: the unsmoothed file stands
       }
     }
-    return r;
+    return files;
   } catch (const Error&) {
     // A part's maps turned singular when requantized finer: the
     // single-pass file has no part maps to lose.
     say("part maps singular once quantized: single-pass PCA");
-    return EncodePcaSharing(a, o, grams);
+    return EncodePcaCandidates(a, o, grams);
   }
 }
 
 EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o) {
+  return FinishBest(SinglePartWithMapsCandidates(a, o), o);
+}
+
+std::vector<Unfinished> SinglePartWithMapsCandidates(const Animation& a, const EncodeOptions& o) {
   Validate(a);
   const double budget = BudgetFor(a, o.target_error).budget;
   const uint32_t m = a.frame_count;
@@ -246,7 +252,9 @@ EncodeResult EncodeSinglePartWithMaps(const Animation& a, const EncodeOptions& o
   frames.prepared = std::make_shared<Prepared>(Prepare(a, false, budget, /*remove_mean=*/false, 0, false, o.threads));
   Layout layout = BuildLayout(a, graph, std::move(one), false, frames, single, budget);
   layout.description = "one part with its own similarity maps";
-  return EncodeLayout(a, single, graph, std::move(layout), budget);
+  std::vector<Unfinished> files;
+  files.push_back(EncodeLayout(a, single, graph, std::move(layout), budget));
+  return files;
 }
 
 
@@ -267,7 +275,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   if (o.method == Method::kPca || o.bases > 0) return EncodePca(a, o);
   // Where the decomposition does not pay, the single-pass file is kept; the
   // two encoders are independent and run side by side.
-  EncodeResult results[2];
+  std::vector<Unfinished> sides[2];
   // Large frames (OneCopyAtATime; 425 MB a copy on the large-character
   // stand-in's windows): one side after the other, each with every core.
   // Side by side, each side's peak (a copy of the frames and a decoded
@@ -277,9 +285,9 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
   // once for both (each side's file is the same whichever side makes them).
   ClipGrams grams;
   if (o.threads == 1 || OneCopyAtATime(a, o)) {
-    results[0] = EncodeMotionSharing(a, o, &grams);
-    if (results[0].method == Method::kPca) return results[0];  // one part: already single-pass
-    results[1] = EncodePcaSharing(a, o, &grams);
+    sides[0] = EncodeMotionCandidates(a, o, &grams);
+    // One part: the motion side's candidates are already the single pass's.
+    if (sides[0].empty() || sides[0][0].result.method != Method::kPca) sides[1] = EncodePcaCandidates(a, o, &grams);
   } else {
     // Both sides keep the thread count: single pass finishes first and the
     // motion side then needs every core (while both are busy, each side's
@@ -296,10 +304,14 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
         o.progress(s);
       };
     ParallelFor(2, threads, [&](size_t i) {
-      results[i] = i == 0 ? EncodeMotionSharing(a, side, &grams) : EncodePcaSharing(a, side, &grams);
+      sides[i] = i == 0 ? EncodeMotionCandidates(a, side, &grams) : EncodePcaCandidates(a, side, &grams);
     });
   }
-  return enc::BetterResult(results[0], results[1]) ? results[0] : results[1];
+  // Both sides' candidates ranked together; only the kept one (and any
+  // within kFinishMargin of it) is written at the final zstd level.
+  std::vector<Unfinished> all = std::move(sides[0]);
+  for (Unfinished& u : sides[1]) all.push_back(std::move(u));
+  return FinishBest(std::move(all), o);
 }
 
 }  // namespace mpca

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <mutex>
 
 #include "codec/enc/decode_animation.h"
 #include "codec/enc/enc_align.h"
@@ -38,7 +39,8 @@ constexpr double kConfirmMargin = 1.15;
 
 struct ComponentChoice {
   int k = 0;
-  double bits = 0;  // estimated bits of bases and coefficients at k
+  double bits = 0;       // estimated bits of bases and coefficients at k
+  Eigen::MatrixXd bases;  // SpatialBases at the largest K sampled; at a smaller K, its left columns
 };
 
 // The K with the least estimated bits at the budget, or, when `fixed` > 0,
@@ -56,7 +58,7 @@ ComponentChoice ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& p
   Eigen::MatrixXd u = enc::SpatialBases(y, pca, hi);
   // Coefficients of the exact PCA: sigma_j v_j, no product with Y needed.
   Eigen::MatrixXd coeff = (pca.time.leftCols(hi) * pca.energy.head(hi).cwiseSqrt().asDiagonal()).transpose();
-  ComponentChoice best{lo, INFINITY};
+  ComponentChoice best{lo, INFINITY, {}};
   const int samples = std::min(8, hi - lo + 1);
   for (int s = 0; s < samples; ++s) {
     int k = lo + int(std::lround(double(s) * (hi - lo) / std::max(1, samples - 1)));
@@ -65,9 +67,10 @@ ComponentChoice ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& p
     double bits = k == 0 ? 0
                          : enc::EstimateBits(QuantizeBases(u.leftCols(k), pca, k, delta, nullptr)) +
                                enc::EstimateBits(QuantizeCoefficients(coeff.topRows(k), delta));
-    if (bits < best.bits) best = {k, bits};
+    if (bits < best.bits) best.k = k, best.bits = bits;
   }
   if (!std::isfinite(best.bits)) best.bits = 0;
+  best.bases = std::move(u);
   return best;
 }
 
@@ -81,6 +84,7 @@ struct SinglePassPlan {
   int k = 0;
   double delta = 0;
   double estimated_bits = 0;
+  Eigen::MatrixXd bases;  // SpatialBases of up to the largest K the plan sampled
 };
 
 // The single pass's PCA of its own frames: over frames from FrameGram (the
@@ -108,8 +112,9 @@ SinglePassPlan Plan(const Animation& a, const EncodeOptions& o, bool aligned, do
   }
   // The PCA works in aligned space; errors there grow by the decoder's maps.
   const double pca_budget = kAim * budget * (1 - kAlignShare - kMeanShare) / plan.prepared.amplification;
-  const ComponentChoice choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m, o.bases);
+  ComponentChoice choice = ChooseComponents(plan.prepared.y, plan.pca, pca_budget, n, m, o.bases);
   plan.k = choice.k;
+  plan.bases = std::move(choice.bases);
   plan.delta = StepFor(pca_budget, plan.pca.Residual(plan.k), plan.k, n, m);
   if (plan.k > 0 && plan.delta == 0)
     plan.delta = StepFor(pca_budget + plan.pca.Residual(plan.k), plan.pca.Residual(plan.k), plan.k, n, m);
@@ -143,7 +148,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   contents.parts.resize(1);
   // The search compares candidates at a fast zstd level; the error does not
   // depend on it, and only the chosen candidate is compressed at full level.
-  contents.zstd_level = std::min(o.zstd_level, 3);
+  contents.zstd_level = FastLevel(o);
   contents.mesh_prediction = o.mesh_prediction;
   contents.rans = o.rans_coding;
   contents.map_references = o.map_references;
@@ -168,7 +173,14 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
     contents.alignment = p.alignment;
     enc::PartStream& part = contents.parts[0];
     part.mean = p.mean;
-    if (u_k != k) { u = enc::SpatialBases(p.y, plan.pca, k); u_k = k; }
+    if (u_k != k) {
+      // The plan's bases where they reach K (the first round's K always):
+      // their columns are the same spatial bases, one product fewer. Used
+      // once and let go (3N x K doubles).
+      u = k <= plan.bases.cols() ? Eigen::MatrixXd(plan.bases.leftCols(k)) : enc::SpatialBases(p.y, plan.pca, k);
+      plan.bases.resize(0, 0);
+      u_k = k;
+    }
     Eigen::MatrixXd uq;
     part.component_count = uint32_t(k);
     part.bases = QuantizeBases(u, plan.pca, k, delta, &uq);
@@ -207,6 +219,7 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
           break;  // finer maps turn singular: what was found stands
         }
         plan.pca = SinglePassPca(plan.prepared.y);  // not shared: another budget
+        plan.bases.resize(0, 0);  // of the PCA replaced
         u_k = -1;
         k = std::min(k, plan.pca.rank);
       } else if (!o.bases && k < plan.pca.rank && (truncation > 0.25 * budget || measured > budget)) {
@@ -241,16 +254,18 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
 
 }  // namespace
 
-EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) { return EncodePcaSharing(a, o, nullptr); }
+EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
+  return FinishBest(EncodePcaCandidates(a, o, nullptr), o);
+}
 
-EncodeResult EncodePcaSharing(const Animation& a, const EncodeOptions& o, enc::ClipGrams* grams) {
+std::vector<Unfinished> EncodePcaCandidates(const Animation& a, const EncodeOptions& o, enc::ClipGrams* grams) {
   Validate(a);
   const TargetBudget target = BudgetFor(a, o.target_error);
   const double denominator = target.denominator, budget = target.budget;
   if (o.bases < 0) throw Error("--bases must be positive");
   if (o.align == Alignment::kSimilarity) {
     if (o.bases) throw Error("--bases fixes a single-pass K; with --align similarity the file has one part: drop one");
-    return EncodeSinglePartWithMaps(a, o);
+    return SinglePartWithMapsCandidates(a, o);
   }
   auto say = [&](const std::string& s) { if (o.progress) o.progress(s); };
   const uint32_t n = a.vertex_count, m = a.frame_count;
@@ -299,10 +314,36 @@ EncodeResult EncodePcaSharing(const Animation& a, const EncodeOptions& o, enc::C
       dropped.aligned = plans[i].aligned;
       plans[i] = std::move(dropped);
     }
+  // The plans within the margin are refined side by side (each is a
+  // function of its plan alone; the best is taken in the order above), and
+  // one after the other where frames are large enough that each refinement's
+  // decoded check is a copy too many (OneCopyAtATime).
+  size_t confirmed = 0;
+  while (confirmed < plans.size() && !replan[confirmed]) ++confirmed;
+  std::vector<Encoded> refined(confirmed);
+  std::vector<std::exception_ptr> refine_failed(confirmed);
+  EncodeOptions side = o;  // progress serialized: the refinements speak from two threads
+  std::mutex said;
+  if (o.progress)
+    side.progress = [&](const std::string& s) {
+      std::lock_guard<std::mutex> lock(said);
+      o.progress(s);
+    };
+  enc::ParallelFor(confirmed, OneCopyAtATime(a, o) ? 1 : o.threads, [&](size_t i) {
+    try {
+      refined[i] = Refine(a, side, std::move(plans[i]), budget, denominator, topology);
+    } catch (...) {
+      refine_failed[i] = std::current_exception();
+    }
+  });
   Encoded best;
-  for (size_t i = 0; i < plans.size(); ++i) {
-    if (replan[i] && best.result.target_met) break;
-    if (replan[i]) plans[i] = Plan(a, o, plans[i].aligned, budget, grams);
+  for (size_t i = 0; i < confirmed; ++i) {
+    if (refine_failed[i]) std::rethrow_exception(refine_failed[i]);
+    if (BetterResult(refined[i].result, best.result)) best = std::move(refined[i]);
+  }
+  for (size_t i = confirmed; i < plans.size(); ++i) {
+    if (best.result.target_met) break;
+    plans[i] = Plan(a, o, plans[i].aligned, budget, grams);
     Encoded e = Refine(a, o, std::move(plans[i]), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }
@@ -315,12 +356,11 @@ EncodeResult EncodePcaSharing(const Animation& a, const EncodeOptions& o, enc::C
     Encoded e = Refine(a, o, Plan(a, o, false, budget, grams), budget, denominator, topology);
     if (BetterResult(e.result, best.result)) best = std::move(e);
   }
-  if (o.zstd_level != best.contents.zstd_level) {
-    say("compressing at zstd level " + std::to_string(o.zstd_level));
-    best.contents.zstd_level = o.zstd_level;
-    best.result.bytes = enc::WriteStream(best.contents);
-  }
-  return best.result;
+  // One candidate: the plans were compared at the fast level already.
+  std::vector<Unfinished> files(1);
+  files[0].result = std::move(best.result);
+  files[0].contents = std::move(best.contents);
+  return files;
 }
 
 }  // namespace mpca

@@ -25,6 +25,10 @@ struct RansTableSet {
 struct RansHistory {
   std::vector<RansTableSet> sets;
   bool referenced = false;  // some array of the chunk reused a set (modes 3 to 5)
+  // At a slow zstd level, width-8 winners stay width 8 instead of being
+  // replaced by a smaller zstd array: the chunk then keeps the fast level's
+  // chain of reused tables (StreamContents::keep_width8).
+  bool keep_width8 = false;
 };
 
 // The width-8 `packed` bytes of `codes` (runs x run_length zigzag codes,

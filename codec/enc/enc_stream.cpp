@@ -154,6 +154,8 @@ std::vector<uint8_t> Write(const StreamContents& given, bool modern, bool* used,
   // chunk; each chunk's arrays so far.
   const bool table_references = rans && c.table_references;
   RansHistory mean_tables, bases_tables, coefficient_tables, part_tables, map_tables;
+  for (RansHistory* h : {&mean_tables, &bases_tables, &coefficient_tables, &part_tables, &map_tables})
+    h->keep_width8 = c.keep_width8;
   auto tables = [table_references](RansHistory& h) { return table_references ? &h : nullptr; };
   bool mesh = modern && c.mesh_prediction && c.triangles && !c.triangles->empty();
   ByteWriter mean, bases, coefficients, part_maps, global_maps;

@@ -56,6 +56,14 @@ struct StreamContents {
   // twins array); the file is 8.0 when some array takes it. Needs
   // mesh_prediction.
   bool twins = false;
+  // At a zstd level above the fast one, arrays that won as width 8 with
+  // table references on stay width 8. Replacing one by a slightly smaller
+  // zstd array can cost the arrays after it the tables they reused from it
+  // (chickenCrossing's default file was 112 bytes larger at level 16 than
+  // at 3), while elsewhere the slow level's long matches save thousands (the
+  // flag's bases): the final write makes the file both ways and keeps the
+  // smaller (enc_finish.cpp), so it is never larger than at the fast level.
+  bool keep_width8 = false;
 };
 
 std::vector<uint8_t> WriteStream(const StreamContents& contents);
