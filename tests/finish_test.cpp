@@ -2,6 +2,7 @@
 // fast zstd level and only the kept one is written at the user's level.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -34,16 +35,20 @@ TEST(FinalWrite, SlowerLevelIsNeverLarger) {
                       io::ReadAnimation(test::SharedCorpus() + "/chickenCrossing/chickenCrossing.pc2", {})});
   else
     std::printf("[ skipped ] chickenCrossing: the shared corpus is absent\n");
+  int smaller = 0;  // the slow level really ran: some file is smaller for it
   for (const auto& [name, a] : inputs) {
-    for (Method method : {Method::kMotion, Method::kPca}) {
+    for (int variant = 0; variant < 3; ++variant) {
       EncodeOptions o;
-      o.method = method;
+      o.method = variant == 1 ? Method::kPca : Method::kMotion;
+      o.table_references = variant != 2;  // without them, no width-8 array is kept for its tables
       const EncodeResult fast = EncodeAtLevel(a, o, 3), slow = EncodeAtLevel(a, o, 16);
       ASSERT_TRUE(fast.target_met && slow.target_met) << name;
-      EXPECT_LE(slow.bytes.size(), fast.bytes.size()) << name << (method == Method::kPca ? " pca" : " motion");
+      EXPECT_LE(slow.bytes.size(), fast.bytes.size()) << name << " variant " << variant;
+      smaller += slow.bytes.size() < fast.bytes.size();
       test::ExpectSameFrames(slow.bytes, fast.bytes);
     }
   }
+  EXPECT_GT(smaller, 0);
 }
 
 // The default encode keeps the better of its two sides' files, each side
@@ -56,8 +61,10 @@ TEST(FinalWrite, DefaultKeepsTheSmallerSide) {
   for (corpus::Family f : {corpus::Family::kWaves, corpus::Family::kNoisyStill})
     inputs.push_back({corpus::FamilyName(f), corpus::GenerateFamily(f, {16, 40, 30.0})});
   for (const auto& [name, a] : inputs) {
-    const EncodeOptions o;
+    EncodeOptions o;
     const EncodeResult both = Encode(a, o), motion = EncodeMotion(a, o), single = EncodePca(a, o);
+    o.threads = 1;  // the sides one after the other: the same file
+    EXPECT_TRUE(Encode(a, o).bytes == both.bytes) << name;
     ASSERT_TRUE(both.target_met && motion.target_met && single.target_met) << name;
     const std::vector<uint8_t>& smaller = motion.bytes.size() < single.bytes.size() ? motion.bytes : single.bytes;
     EXPECT_LE(both.bytes.size(), smaller.size()) << name;
@@ -68,6 +75,33 @@ TEST(FinalWrite, DefaultKeepsTheSmallerSide) {
   // Both outcomes occur, or the test would not see the comparison.
   EXPECT_GT(parts_won, 0);
   EXPECT_GT(single_won, 0);
+}
+
+}  // namespace
+}  // namespace mpca
+
+namespace mpca {
+namespace {
+
+// The single pass with its alignment chosen keeps the better of the two
+// files each alignment makes alone, on a clip where both plans are refined
+// (two first rounds): the parallel refinement picks, it does not mix.
+TEST(FinalWrite, SinglePassKeepsTheBetterAlignment) {
+  const Animation a = corpus::GenerateFamily(corpus::Family::kBiped, {16, 40, 30.0});
+  EncodeOptions o;
+  o.method = Method::kPca;
+  int first_rounds = 0;
+  o.progress = [&](const std::string& s) { first_rounds += s.find("(attempt 1)") != std::string::npos; };
+  const EncodeResult chosen = Encode(a, o);
+  ASSERT_EQ(first_rounds, 2) << "both plans refined";
+  o.progress = nullptr;
+  o.align = Alignment::kNone;
+  const EncodeResult none = Encode(a, o);
+  o.align = Alignment::kAffine;
+  const EncodeResult affine = Encode(a, o);
+  ASSERT_TRUE(chosen.target_met && none.target_met && affine.target_met);
+  EXPECT_TRUE(chosen.bytes == none.bytes || chosen.bytes == affine.bytes);
+  EXPECT_EQ(chosen.bytes.size(), std::min(none.bytes.size(), affine.bytes.size()));
 }
 
 }  // namespace

@@ -184,8 +184,8 @@ TEST(MotionCodec, RoundTripMeetsTargetAndKeepsOrder) {
     EncodeResult r = EncodeMotion(a, o);
     ASSERT_EQ(r.method, Method::kMotion);
     ASSERT_GE(r.parts.size(), 2u);
-    // A parts file: version 2.0, or its 4.0, 5.0 and 6.0 forms with the coding tools.
-    EXPECT_TRUE(r.bytes[8] == 2 || (r.bytes[8] >= 4 && r.bytes[8] <= 6)) << int(r.bytes[8]);
+    // A parts file: version 2.0, or its 4.0 to 8.0 forms with the coding tools.
+    EXPECT_TRUE(r.bytes[8] == 2 || (r.bytes[8] >= 4 && r.bytes[8] <= 8)) << int(r.bytes[8]);
     Animation d = DecodeAnimation(r.bytes, "motion");
     EXPECT_LE(MeasureError(a, d.positions.data()).kg_percent, target);
     EXPECT_EQ(enc::CanonicalTriangles(d.triangles), enc::CanonicalTriangles(a.triangles));

@@ -1,6 +1,7 @@
 #include "codec/enc/enc_finish.h"
 
 #include <algorithm>
+#include <exception>
 #include <stdexcept>
 
 #include "codec/enc/enc_parallel.h"
@@ -32,9 +33,11 @@ EncodeResult FinishBest(std::vector<Unfinished> candidates, const EncodeOptions&
   // target as it did within kFinishMargin of its size.
   const bool lead_met = candidates[best].result.target_met;
   const double lead_bytes = double(candidates[best].result.bytes.size());
+  // (Of files that miss, the one nearest the target is kept whatever its
+  // size: only it is written again.)
   std::vector<size_t> finished;
   for (size_t i = 0; i < candidates.size(); ++i)
-    if (i == best || (candidates[i].result.target_met == lead_met &&
+    if (i == best || (lead_met && candidates[i].result.target_met &&
                       double(candidates[i].result.bytes.size()) <= kFinishMargin * lead_bytes))
       finished.push_back(i);
   // Each is written at the final level, and where its arrays may reuse
@@ -49,21 +52,28 @@ EncodeResult FinishBest(std::vector<Unfinished> candidates, const EncodeOptions&
   for (size_t i : finished) {
     if (candidates[i].contents.zstd_level == o.zstd_level) continue;  // already final
     writes.push_back({i, false, {}});
-    if (candidates[i].contents.table_references) writes.push_back({i, true, {}});
+    if (candidates[i].contents.rans && candidates[i].contents.table_references) writes.push_back({i, true, {}});
   }
   if (!writes.empty() && o.progress) o.progress("compressing at zstd level " + std::to_string(o.zstd_level));
+  std::vector<std::exception_ptr> failed(writes.size());
   ParallelFor(writes.size(), o.threads, [&](size_t w) {
-    StreamContents contents = candidates[writes[w].candidate].contents;
-    contents.zstd_level = o.zstd_level;
-    contents.keep_width8 = writes[w].keep_width8;
-    writes[w].bytes = WriteStream(contents);
-  });
-  for (const Write& w : writes) {
-    Unfinished& c = candidates[w.candidate];
-    if (c.contents.zstd_level != o.zstd_level || w.bytes.size() < c.result.bytes.size()) {
-      c.contents.zstd_level = o.zstd_level;
-      c.result.bytes = w.bytes;
+    try {
+      StreamContents contents = candidates[writes[w].candidate].contents;
+      contents.zstd_level = o.zstd_level;
+      contents.keep_width8 = writes[w].keep_width8;
+      writes[w].bytes = WriteStream(contents);
+    } catch (...) {
+      failed[w] = std::current_exception();  // rethrown in order below, whatever the thread count
     }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
+  // A final write replaces the candidate's bytes only where smaller: the
+  // level is not recorded in the file, so the fast level's bytes stand
+  // where no slower write beat them, and a slower level is never larger.
+  for (Write& w : writes) {
+    Unfinished& c = candidates[w.candidate];
+    if (w.bytes.size() < c.result.bytes.size()) c.result.bytes = std::move(w.bytes);
   }
   // The best final file, ties to the earlier candidate.
   EncodeResult kept;

@@ -33,10 +33,12 @@ struct Unfinished {
 Unfinished WithEveryTool(EncodeResult attempt, StreamContents contents, const EncodeOptions& o);
 
 // The file of the best candidate (BetterResult on their bytes at the fast
-// level), written at options.zstd_level; the candidates within
-// kFinishMargin of it are written at that level too and the best of those
-// final files is returned. Throws std::logic_error if the file does not
-// open again (an encoder bug, not to be written).
+// level, ties to the earlier), written at options.zstd_level; the
+// candidates that met the target within kFinishMargin of it are written at
+// that level too and the best of those files is returned. A write at the
+// slow level replaces a candidate's bytes only where smaller. Throws
+// std::logic_error if the file does not open again (an encoder bug, not to
+// be written).
 EncodeResult FinishBest(std::vector<Unfinished> candidates, const EncodeOptions& o);
 
 }  // namespace mpca::enc

@@ -306,11 +306,14 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     ParallelFor(2, threads, [&](size_t i) {
       sides[i] = i == 0 ? EncodeMotionCandidates(a, side, &grams) : EncodePcaCandidates(a, side, &grams);
     });
+    // One part: the motion side's candidates are the single pass's again.
+    if (!sides[0].empty() && sides[0][0].result.method == Method::kPca) sides[0].clear();
   }
-  // Both sides' candidates ranked together; only the kept one (and any
-  // within kFinishMargin of it) is written at the final zstd level.
-  std::vector<Unfinished> all = std::move(sides[0]);
-  for (Unfinished& u : sides[1]) all.push_back(std::move(u));
+  // Both sides' candidates ranked together, the single pass's first (it
+  // keeps a tie, as before); only the kept one (and any within
+  // kFinishMargin of it) is written at the final zstd level.
+  std::vector<Unfinished> all = std::move(sides[1]);
+  for (Unfinished& u : sides[0]) all.push_back(std::move(u));
   return FinishBest(std::move(all), o);
 }
 

@@ -40,7 +40,7 @@ constexpr double kConfirmMargin = 1.15;
 struct ComponentChoice {
   int k = 0;
   double bits = 0;       // estimated bits of bases and coefficients at k
-  Eigen::MatrixXd bases;  // SpatialBases at the largest K sampled; at a smaller K, its left columns
+  Eigen::MatrixXd bases;  // SpatialBases at k (the left columns of those at the largest K sampled)
 };
 
 // The K with the least estimated bits at the budget, or, when `fixed` > 0,
@@ -70,7 +70,7 @@ ComponentChoice ChooseComponents(const Eigen::MatrixXd& y, const enc::GramPca& p
     if (bits < best.bits) best.k = k, best.bits = bits;
   }
   if (!std::isfinite(best.bits)) best.bits = 0;
-  best.bases = std::move(u);
+  best.bases = u.leftCols(best.k);  // what the first round uses, no more
   return best;
 }
 
@@ -147,7 +147,8 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
   contents.topology = topology.payload;
   contents.parts.resize(1);
   // The search compares candidates at a fast zstd level; the error does not
-  // depend on it, and only the chosen candidate is compressed at full level.
+  // depend on it, and only the kept candidate is compressed at full level
+  // (FinishBest).
   contents.zstd_level = FastLevel(o);
   contents.mesh_prediction = o.mesh_prediction;
   contents.rans = o.rans_coding;
@@ -177,7 +178,8 @@ Encoded Refine(const Animation& a, const EncodeOptions& o, SinglePassPlan plan, 
       // The plan's bases where they reach K (the first round's K always):
       // their columns are the same spatial bases, one product fewer. Used
       // once and let go (3N x K doubles).
-      u = k <= plan.bases.cols() ? Eigen::MatrixXd(plan.bases.leftCols(k)) : enc::SpatialBases(p.y, plan.pca, k);
+      u = plan.bases.rows() == p.y.rows() && k <= plan.bases.cols() ? Eigen::MatrixXd(plan.bases.leftCols(k))
+                                                                     : enc::SpatialBases(p.y, plan.pca, k);
       plan.bases.resize(0, 0);
       u_k = k;
     }

@@ -187,7 +187,8 @@ const GENERATED = [
   ['crossing-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-table-references'], 6,
     (_, f) => assert.ok(hasChunk(f, 'PALN'), 'own maps, some predicted from an earlier part')],
   ['crossing-tables', ['--kind', 'crossing', '--resolution', '24', '--frames', '60'], ['--target-error', '0.05'], 7],
-  ['crossing-no-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-map-references'], 5],
+  // 7.0 since the final write keeps rANS arrays whose tables later arrays reuse (5.0 before)
+  ['crossing-no-references', ['--kind', 'crossing', '--resolution', '16', '--frames', '60'], ['--no-map-references'], 7],
   // split copies predicted from their twin, the rest over the welded mesh (predictor 4)
   ['seamed-biped', ['--kind', 'seamed-biped', '--resolution', '16', '--frames', '40'], [], 8],
   ['seamed-biped-pca-0.1', ['--kind', 'seamed-biped', '--resolution', '12', '--frames', '40'], ['--target-error', '0.1', '--method', 'pca'], 8],
