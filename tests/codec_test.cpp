@@ -7,8 +7,16 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
+#include <stdexcept>
+#include <string>
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "codec/enc/decode_animation.h"
+#include "codec/enc/enc_parallel.h"
 #include "codec/enc/enc_pca.h"
 #include "codec/enc/enc_target.h"
 #include "codec/enc/enc_topology.h"
@@ -321,6 +329,42 @@ TEST(Codec, SinglePassIsTheSameForAnyThreadCount) {
     EXPECT_TRUE(Encode(a, o).bytes == one) << threads << " threads";
   }
 }
+
+// Where several candidates fail, the error a user sees is the same for any
+// thread count: the failure of least index, the one a single thread stops
+// at (workers that fail later indices first must not win the race).
+TEST(Codec, ParallelForRethrowsTheFailureOfLeastIndex) {
+  for (int threads : {1, 2, 4, 8})
+    for (int repeat = 0; repeat < 20; ++repeat) {
+      std::atomic<int> ran{0};
+      try {
+        enc::ParallelFor(64, threads, [&](size_t i) {
+          ++ran;
+          if (i % 7 == 3) throw std::runtime_error(std::to_string(i));
+        });
+        ADD_FAILURE() << "nothing thrown";
+      } catch (const std::runtime_error& e) {
+        EXPECT_STREQ(e.what(), "3") << threads << " threads";
+      }
+      EXPECT_GE(ran.load(), 4);
+    }
+}
+
+#if defined(__linux__)
+// The default encode runs its single pass at the least priority on a
+// thread of its own: the caller's thread (a game engine's, an editor's)
+// keeps its priority.
+TEST(Codec, DefaultEncodeLeavesTheCallersPriority) {
+  const id_t self = id_t(syscall(SYS_gettid));
+  const int before = getpriority(PRIO_PROCESS, self);
+  EncodeOptions o;
+  o.threads = 2;
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    ASSERT_TRUE(Encode(test::MediumCreature(), o).target_met);
+    EXPECT_EQ(getpriority(PRIO_PROCESS, self), before);
+  }
+}
+#endif
 
 // Threads only share out independent candidates: the bytes are the same
 // for any thread count (a batch scheduler may run the tool anywhere).

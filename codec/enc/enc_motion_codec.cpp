@@ -289,11 +289,11 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     // One part: the motion side's candidates are already the single pass's.
     if (sides[0].empty() || sides[0][0].result.method != Method::kPca) sides[1] = EncodePcaCandidates(a, o, &grams);
   } else {
-    // Both sides keep the thread count: single pass finishes first and the
-    // motion side then needs every core (while both are busy, each side's
-    // loops may nest a per-frame or per-step loop inside a per-candidate
-    // one, so several times `threads` run for a while). Progress messages
-    // are serialized.
+    // Both sides keep the thread count: the single pass usually finishes
+    // first and the motion side then has every core (while both are busy,
+    // each side's loops may nest a per-frame or per-step loop inside a
+    // per-candidate one, so several times `threads` run for a while).
+    // Progress messages are serialized.
     EncodeOptions side = o;
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     side.threads = threads;
@@ -303,9 +303,37 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
         std::lock_guard<std::mutex> lock(said);
         o.progress(s);
       };
-    ParallelFor(2, threads, [&](size_t i) {
-      sides[i] = i == 0 ? EncodeMotionCandidates(a, side, &grams) : EncodePcaCandidates(a, side, &grams);
-    });
+    // The single pass on a thread of its own at the least priority: the
+    // motion side is the longer one and its file usually the kept one, so
+    // it has the cores first and the single pass takes what it leaves (the
+    // default encode of chickenCrossing 2.35 -> 2.13 s, the same bytes). A
+    // thread of our own, so that the caller's priority is never touched.
+    std::exception_ptr failed[2];
+    auto single_pass = [&] {
+      try {
+        sides[1] = EncodePcaCandidates(a, side, &grams);
+      } catch (...) {
+        failed[1] = std::current_exception();
+      }
+    };
+    std::thread single;
+    try {
+      single = std::thread([&] {
+        YieldCoresToOtherWork();
+        single_pass();
+      });
+    } catch (const std::exception&) {
+      // no thread to be had (std::system_error, std::bad_alloc): one side after the other
+    }
+    try {
+      sides[0] = EncodeMotionCandidates(a, side, &grams);
+    } catch (...) {
+      failed[0] = std::current_exception();
+    }
+    if (single.joinable()) single.join();
+    else single_pass();
+    for (const std::exception_ptr& e : failed)  // the motion side's first, as on one thread
+      if (e) std::rethrow_exception(e);
     // One part: the motion side's candidates are the single pass's again.
     if (!sides[0].empty() && sides[0][0].result.method == Method::kPca) sides[0].clear();
   }

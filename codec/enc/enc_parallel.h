@@ -10,10 +10,27 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 namespace mpca::enc {
 
+// Lowers the calling thread's scheduling priority to the least (Linux:
+// nice 19 for this thread alone; the threads it starts inherit it), so
+// that while other work of the process wants the cores, that work runs
+// first. Only the timing changes, never a result. Elsewhere a no-op.
+inline void YieldCoresToOtherWork() {
+#if defined(__linux__)
+  (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 19);
+#endif
+}
+
 // Runs f(i) for i in [0, count) on up to `threads` threads; results must
-// not depend on the order (each i writes only its own slot).
+// not depend on the order (each i writes only its own slot). If some f(i)
+// throw, the exception of the least such i is rethrown (as on one thread).
 template <class F>
 void ParallelFor(size_t count, int threads, F f) {
   if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
@@ -23,12 +40,19 @@ void ParallelFor(size_t count, int threads, F f) {
     return;
   }
   std::atomic<size_t> next{0};
+  // Each worker's first failure and its index. Indices are handed out in
+  // increasing order, so every index below a failed one was run: the
+  // failure of least index is the one a single thread would have stopped
+  // at, and that is the one rethrown, whatever the thread count.
   std::vector<std::exception_ptr> errors(workers);
+  std::vector<size_t> failed_at(workers, count);
   auto work = [&](size_t w) {
+    size_t i = 0;
     try {
-      for (size_t i; (i = next++) < count;) f(i);
+      while ((i = next++) < count) f(i);
     } catch (...) {
       errors[w] = std::current_exception();
+      failed_at[w] = i;
     }
   };
   std::vector<std::thread> pool;
@@ -44,8 +68,10 @@ void ParallelFor(size_t count, int threads, F f) {
   }
   work(0);
   for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  size_t first = 0;
+  for (size_t w = 1; w < workers; ++w)
+    if (failed_at[w] < failed_at[first]) first = w;
+  if (errors[first]) std::rethrow_exception(errors[first]);
 }
 
 }  // namespace mpca::enc
