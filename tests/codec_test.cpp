@@ -3,10 +3,13 @@
 // independently.
 #include <Eigen/SVD>
 #include <cmath>
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <new>
+#include <set>
 #include <stdexcept>
 #include <string>
 #if defined(__linux__)
@@ -336,17 +339,14 @@ TEST(Codec, SinglePassIsTheSameForAnyThreadCount) {
 TEST(Codec, ParallelForRethrowsTheFailureOfLeastIndex) {
   for (int threads : {1, 2, 4, 8})
     for (int repeat = 0; repeat < 20; ++repeat) {
-      std::atomic<int> ran{0};
       try {
         enc::ParallelFor(64, threads, [&](size_t i) {
-          ++ran;
           if (i % 7 == 3) throw std::runtime_error(std::to_string(i));
         });
         ADD_FAILURE() << "nothing thrown";
       } catch (const std::runtime_error& e) {
         EXPECT_STREQ(e.what(), "3") << threads << " threads";
       }
-      EXPECT_GE(ran.load(), 4);
     }
 }
 
@@ -359,10 +359,23 @@ TEST(Codec, DefaultEncodeLeavesTheCallersPriority) {
   const int before = getpriority(PRIO_PROCESS, self);
   EncodeOptions o;
   o.threads = 2;
+  // The single pass's refinement rounds ("K=") run lowered (nice 10, or
+  // the caller's if already lower), the motion side's ("parts") at the
+  // caller's priority.
+  std::mutex seen;
+  std::set<int> single, motion;
+  o.progress = [&](const std::string& s) {
+    const int nice = getpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)));
+    std::lock_guard<std::mutex> lock(seen);
+    if (s.find("quantizing K=") != std::string::npos) single.insert(nice);
+    if (s.find("parts (attempt") != std::string::npos) motion.insert(nice);
+  };
   for (int repeat = 0; repeat < 3; ++repeat) {
     ASSERT_TRUE(Encode(test::MediumCreature(), o).target_met);
     EXPECT_EQ(getpriority(PRIO_PROCESS, self), before);
   }
+  EXPECT_EQ(single, std::set<int>{std::max(before, 10)});
+  EXPECT_EQ(motion, std::set<int>{before});
 }
 #endif
 

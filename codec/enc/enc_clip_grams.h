@@ -63,8 +63,10 @@ namespace mpca {
 // same encode (Encode passes one ClipGrams to both); null: made alone, the
 // same way, as the public functions do. Encode ranks both sides'
 // candidates together and finishes only the kept one.
+// `plans_made`, when given, is called once the single pass's plans are
+// made (and with them the Grams it shares), before their refinement.
 std::vector<enc::Unfinished> EncodePcaCandidates(const Animation& animation, const EncodeOptions& options,
-                                                 enc::ClipGrams* grams);
+                                                 enc::ClipGrams* grams, const std::function<void()>& plans_made = {});
 std::vector<enc::Unfinished> EncodeMotionCandidates(const Animation& animation, const EncodeOptions& options,
                                                     enc::ClipGrams* grams);
 std::vector<enc::Unfinished> SinglePartWithMapsCandidates(const Animation& animation, const EncodeOptions& options);

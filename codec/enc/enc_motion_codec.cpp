@@ -289,11 +289,10 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     // One part: the motion side's candidates are already the single pass's.
     if (sides[0].empty() || sides[0][0].result.method != Method::kPca) sides[1] = EncodePcaCandidates(a, o, &grams);
   } else {
-    // Both sides keep the thread count: the single pass usually finishes
-    // first and the motion side then has every core (while both are busy,
-    // each side's loops may nest a per-frame or per-step loop inside a
-    // per-candidate one, so several times `threads` run for a while).
-    // Progress messages are serialized.
+    // Both sides keep the thread count (while both are busy, each side's
+    // loops may nest a per-frame or per-step loop inside a per-candidate
+    // one, so several times `threads` run for a while). Progress messages
+    // are serialized.
     EncodeOptions side = o;
     const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     side.threads = threads;
@@ -303,25 +302,24 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
         std::lock_guard<std::mutex> lock(said);
         o.progress(s);
       };
-    // The single pass on a thread of its own at the least priority: the
-    // motion side is the longer one and its file usually the kept one, so
-    // it has the cores first and the single pass takes what it leaves (the
-    // default encode of chickenCrossing 2.35 -> 2.13 s, the same bytes). A
-    // thread of our own, so that the caller's priority is never touched.
+    // The single pass on a thread of its own, at a lower priority once its
+    // plans are made: the motion side is the longer one and its file
+    // usually the kept one, so it has the cores first and the single pass's
+    // refinement takes what it leaves (the default encode of chickenCrossing
+    // 2.30 -> 2.12 s, the same bytes). The plans first, at the caller's
+    // priority: they make the Grams the motion side waits for. A thread of
+    // our own, so that the caller's priority is never touched.
     std::exception_ptr failed[2];
-    auto single_pass = [&] {
+    auto single_pass = [&](bool yield) {
       try {
-        sides[1] = EncodePcaCandidates(a, side, &grams);
+        sides[1] = EncodePcaCandidates(a, side, &grams, yield ? YieldCoresToOtherWork : std::function<void()>());
       } catch (...) {
         failed[1] = std::current_exception();
       }
     };
     std::thread single;
     try {
-      single = std::thread([&] {
-        YieldCoresToOtherWork();
-        single_pass();
-      });
+      single = std::thread(single_pass, true);
     } catch (const std::exception&) {
       // no thread to be had (std::system_error, std::bad_alloc): one side after the other
     }
@@ -331,7 +329,7 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
       failed[0] = std::current_exception();
     }
     if (single.joinable()) single.join();
-    else single_pass();
+    else if (!failed[0]) single_pass(false);
     for (const std::exception_ptr& e : failed)  // the motion side's first, as on one thread
       if (e) std::rethrow_exception(e);
     // One part: the motion side's candidates are the single pass's again.

@@ -18,13 +18,15 @@
 
 namespace mpca::enc {
 
-// Lowers the calling thread's scheduling priority to the least (Linux:
-// nice 19 for this thread alone; the threads it starts inherit it), so
-// that while other work of the process wants the cores, that work runs
-// first. Only the timing changes, never a result. Elsewhere a no-op.
+// Lowers the calling thread's scheduling priority (Linux: nice 10 for
+// this thread alone; the threads it starts inherit it), so that while other
+// work of the process wants the cores, that work mostly runs first; it still
+// has about a tenth of a contended core, so it is never starved. Only the
+// timing changes, never a result. Elsewhere a no-op. (Nice 10 measured as
+// fast as 15 and 19 for the default encode, and starves least.)
 inline void YieldCoresToOtherWork() {
 #if defined(__linux__)
-  (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 19);
+  (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);
 #endif
 }
 
@@ -53,6 +55,7 @@ void ParallelFor(size_t count, int threads, F f) {
     } catch (...) {
       errors[w] = std::current_exception();
       failed_at[w] = i;
+      next = count;  // no new indices: those below i are already handed out, so the least failure still runs
     }
   };
   std::vector<std::thread> pool;

@@ -260,7 +260,8 @@ EncodeResult EncodePca(const Animation& a, const EncodeOptions& o) {
   return FinishBest(EncodePcaCandidates(a, o, nullptr), o);
 }
 
-std::vector<Unfinished> EncodePcaCandidates(const Animation& a, const EncodeOptions& o, enc::ClipGrams* grams) {
+std::vector<Unfinished> EncodePcaCandidates(const Animation& a, const EncodeOptions& o, enc::ClipGrams* grams,
+                                            const std::function<void()>& plans_made) {
   Validate(a);
   const TargetBudget target = BudgetFor(a, o.target_error);
   const double denominator = target.denominator, budget = target.budget;
@@ -295,6 +296,7 @@ std::vector<Unfinished> EncodePcaCandidates(const Animation& a, const EncodeOpti
       failed[i] = std::current_exception();
     }
   });
+  if (plans_made) plans_made();
   std::vector<SinglePassPlan> plans;
   for (size_t i = 0; i < alignments.size(); ++i) {
     if (!failed[i]) {
