@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "codec/enc/enc_clip_grams.h"
+#include "codec/enc/enc_finish.h"
 #include "codec/enc/encoder.h"
 #include "corpus/families.h"
 #include "io/input.h"
@@ -102,6 +104,50 @@ TEST(FinalWrite, SinglePassKeepsTheBetterAlignment) {
   ASSERT_TRUE(chosen.target_met && none.target_met && affine.target_met);
   EXPECT_TRUE(chosen.bytes == none.bytes || chosen.bytes == affine.bytes);
   EXPECT_EQ(chosen.bytes.size(), std::min(none.bytes.size(), affine.bytes.size()));
+}
+
+}  // namespace
+}  // namespace mpca
+
+namespace mpca {
+namespace {
+
+// FinishBest's own rules, on real candidates whose fast-level sizes are
+// disguised: a candidate within kFinishMargin of the best is written at
+// the final level too and wins if its final file is smaller; one outside
+// it is not written again; one that missed the target never beats one that
+// met, however small.
+TEST(FinalWrite, FinishBestRanksAtTheFastLevelAndWritesTheCloseOnesAgain) {
+  EncodeOptions o;
+  o.method = Method::kPca;
+  // (A candidate's contents point at its animation's triangles: both live
+  // through the test, as through an encode.)
+  const Animation waves = corpus::GenerateFamily(corpus::Family::kWaves, {12, 20, 30.0});
+  const Animation biped = corpus::GenerateFamily(corpus::Family::kBiped, {12, 20, 30.0});
+  const enc::Unfinished small = EncodePcaCandidates(waves, o, nullptr).at(0);
+  const enc::Unfinished large = EncodePcaCandidates(biped, o, nullptr).at(0);
+  const std::vector<uint8_t> small_file = enc::FinishBest({small}, o).bytes;
+  const std::vector<uint8_t> large_file = enc::FinishBest({large}, o).bytes;
+  ASSERT_LT(small_file.size(), large_file.size());
+  ASSERT_LE(large_file.size(), large.result.bytes.size());  // the final level is never larger
+
+  // Padded at the fast level to 1.05x the large one's: within the margin,
+  // so written again, and its final file is the smaller.
+  enc::Unfinished disguised = small;
+  disguised.result.bytes.resize(size_t(1.05 * double(large.result.bytes.size())), 0);
+  EXPECT_TRUE(enc::FinishBest({large, disguised}, o).bytes == small_file);
+  EXPECT_TRUE(enc::FinishBest({disguised, large}, o).bytes == small_file);
+  // At 1.2x it is outside the margin: the large one is kept, unwritten again.
+  disguised.result.bytes.resize(size_t(1.2 * double(large.result.bytes.size())), 0);
+  EXPECT_TRUE(enc::FinishBest({large, disguised}, o).bytes == large_file);
+  EXPECT_TRUE(enc::FinishBest({disguised, large}, o).bytes == large_file);
+
+  enc::Unfinished missed = small;
+  missed.result.target_met = false;
+  EXPECT_TRUE(enc::FinishBest({missed, large}, o).bytes == large_file);
+  // At the fast level itself nothing is written again: the bytes stand.
+  o.zstd_level = 3;
+  EXPECT_TRUE(enc::FinishBest({large, small}, o).bytes == small.result.bytes);
 }
 
 }  // namespace

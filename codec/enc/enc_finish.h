@@ -21,6 +21,8 @@ inline int FastLevel(const EncodeOptions& o) { return std::min(o.zstd_level, 3);
 // same size at the fast level.
 inline constexpr double kFinishMargin = 1.08;
 
+// contents.triangles points at the input animation's triangles: an
+// Unfinished must not outlive the animation it was encoded from.
 struct Unfinished {
   EncodeResult result;      // result.bytes: `contents` written at contents.zstd_level
   StreamContents contents;  // every coding tool on, at the fast level
