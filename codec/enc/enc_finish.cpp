@@ -1,7 +1,6 @@
 #include "codec/enc/enc_finish.h"
 
 #include <algorithm>
-#include <exception>
 #include <stdexcept>
 
 #include "codec/enc/enc_parallel.h"
@@ -55,19 +54,12 @@ EncodeResult FinishBest(std::vector<Unfinished> candidates, const EncodeOptions&
     if (candidates[i].contents.rans && candidates[i].contents.table_references) writes.push_back({i, true, {}});
   }
   if (!writes.empty() && o.progress) o.progress("compressing at zstd level " + std::to_string(o.zstd_level));
-  std::vector<std::exception_ptr> failed(writes.size());
   ParallelFor(writes.size(), o.threads, [&](size_t w) {
-    try {
-      StreamContents contents = candidates[writes[w].candidate].contents;
-      contents.zstd_level = o.zstd_level;
-      contents.keep_width8 = writes[w].keep_width8;
-      writes[w].bytes = WriteStream(contents);
-    } catch (...) {
-      failed[w] = std::current_exception();  // rethrown in order below, whatever the thread count
-    }
+    StreamContents contents = candidates[writes[w].candidate].contents;
+    contents.zstd_level = o.zstd_level;
+    contents.keep_width8 = writes[w].keep_width8;
+    writes[w].bytes = WriteStream(contents);
   });
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
   // A final write replaces the candidate's bytes only where smaller: the
   // level is not recorded in the file, so the fast level's bytes stand
   // where no slower write beat them, and a slower level is never larger.

@@ -293,15 +293,9 @@ EncodeResult Encode(const Animation& a, const EncodeOptions& o) {
     // loops may nest a per-frame or per-step loop inside a per-candidate
     // one, so several times `threads` run for a while). Progress messages
     // are serialized.
-    EncodeOptions side = o;
-    const int threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    side.threads = threads;
     std::mutex said;
-    if (o.progress)
-      side.progress = [&](const std::string& s) {
-        std::lock_guard<std::mutex> lock(said);
-        o.progress(s);
-      };
+    EncodeOptions side = WithSerializedProgress(o, &said);
+    side.threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     // The single pass on a thread of its own, at a lower priority once its
     // plans are made: the motion side is the longer one and its file
     // usually the kept one, so it has the cores first and the single pass's

@@ -7,8 +7,12 @@
 #include <atomic>
 #include <cstddef>
 #include <exception>
+#include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
+
+#include "codec/enc/encoder.h"
 
 #if defined(__linux__)
 #include <sys/resource.h>
@@ -28,6 +32,18 @@ inline void YieldCoresToOtherWork() {
 #if defined(__linux__)
   (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 10);
 #endif
+}
+
+// `o` with its progress callback (if any) called under `lock`, for work
+// that reports from several threads at once; `lock` must outlive its use.
+inline EncodeOptions WithSerializedProgress(const EncodeOptions& o, std::mutex* lock) {
+  EncodeOptions serialized = o;
+  if (o.progress)
+    serialized.progress = [lock, progress = o.progress](const std::string& s) {
+      std::lock_guard<std::mutex> held(*lock);
+      progress(s);
+    };
+  return serialized;
 }
 
 // Runs f(i) for i in [0, count) on up to `threads` threads; results must

@@ -84,7 +84,7 @@ struct SinglePassPlan {
   int k = 0;
   double delta = 0;
   double estimated_bits = 0;
-  Eigen::MatrixXd bases;  // SpatialBases of up to the largest K the plan sampled
+  Eigen::MatrixXd bases;  // SpatialBases at k, for the first round
 };
 
 // The single pass's PCA of its own frames: over frames from FrameGram (the
@@ -325,26 +325,14 @@ std::vector<Unfinished> EncodePcaCandidates(const Animation& a, const EncodeOpti
   size_t confirmed = 0;
   while (confirmed < plans.size() && !replan[confirmed]) ++confirmed;
   std::vector<Encoded> refined(confirmed);
-  std::vector<std::exception_ptr> refine_failed(confirmed);
-  EncodeOptions side = o;  // progress serialized: the refinements speak from two threads
-  std::mutex said;
-  if (o.progress)
-    side.progress = [&](const std::string& s) {
-      std::lock_guard<std::mutex> lock(said);
-      o.progress(s);
-    };
+  std::mutex said;  // the refinements report from two threads
+  const EncodeOptions side = enc::WithSerializedProgress(o, &said);
   enc::ParallelFor(confirmed, OneCopyAtATime(a, o) ? 1 : o.threads, [&](size_t i) {
-    try {
-      refined[i] = Refine(a, side, std::move(plans[i]), budget, denominator, topology);
-    } catch (...) {
-      refine_failed[i] = std::current_exception();
-    }
+    refined[i] = Refine(a, side, std::move(plans[i]), budget, denominator, topology);
   });
   Encoded best;
-  for (size_t i = 0; i < confirmed; ++i) {
-    if (refine_failed[i]) std::rethrow_exception(refine_failed[i]);
+  for (size_t i = 0; i < confirmed; ++i)
     if (BetterResult(refined[i].result, best.result)) best = std::move(refined[i]);
-  }
   for (size_t i = confirmed; i < plans.size(); ++i) {
     if (best.result.target_met) break;
     plans[i] = Plan(a, o, plans[i].aligned, budget, grams);
